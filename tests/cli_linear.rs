@@ -155,7 +155,7 @@ fn run_writes_the_report_for_the_built_in_model() {
     ] {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
-    // The nonlinear section: the Floquet boundary at DC 40 % is the calibrated 541.3 m/s (the
+    // The nonlinear section: the Floquet boundary at DC 40 % is the calibrated 540.9 m/s (the
     // paper's criterion gives 540, Figs 3-4; docs/boundaries.md), and the max-P/V equivalent
     // spring is conservative (paper Fig 6).
     assert!(report.contains("## Nonlinear flutter boundary vs duty cycle"));

@@ -76,7 +76,7 @@ fn flutter(model: &str, method: &str, vmin: f64, vmax: f64) -> f64 {
 fn multi_mach_table_flutters_at_the_fins_match_point_within_the_interpolation_error() {
     let fin = example("clamped_fin.toml");
     let fin_pk = flutter(&fin, "pk", 560.0, 610.0);
-    // Brackets of 40 and 20 m/s about the fin's flutter speed (585.5 m/s).
+    // Brackets of 40 and 20 m/s about the fin's flutter speed (582.1 m/s).
     let c = fin_pk.round();
     let mut errors = Vec::new();
     for (u0, u1) in [(c - 20.0, c + 20.0), (c - 10.0, c + 10.0)] {
@@ -218,7 +218,7 @@ fn minimum_state_refits_between_tabulated_machs_and_matches_roger() {
     );
     eprintln!("500 m/s: pitch mean minimum state {pa:.9} deg, Roger {pb:.9} deg");
     assert!((pa - pb).abs() <= 1e-9 * pb.abs(), "{pa} vs {pb}");
-    // About the fin's free-pitch flutter speed (585.5 m/s).
+    // About the fin's free-pitch flutter speed (582.1 m/s).
     let roger = multi_mach_model("mach_tables_ms_flutter", &[565.0, 605.0]);
     let ms = minimum_state_copy(&roger);
     let (fa, fb) = (

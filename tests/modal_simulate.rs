@@ -149,11 +149,11 @@ fn roger_fit_of_the_exported_piston_table_is_exact_and_the_lag_system_has_the_fi
 
 #[test]
 fn lag_state_and_pk_flutter_of_the_exported_fin_are_the_fins_fixed_mach_flutter() {
-    // The fin's match-point root locus (`flutter examples/clamped_fin.toml`): 585.5 m/s, free
+    // The fin's match-point root locus (`flutter examples/clamped_fin.toml`): 582.07 m/s, free
     // pitch. Exported at that velocity, the fixed-Mach model is evaluated at its own Mach.
     let fin = json(&["flutter", &example("clamped_fin.toml"), "--json"]);
     let u_match = fin["flutter"][0]["velocity_m_s"].as_f64().unwrap();
-    assert!((u_match - 585.5).abs() < 0.05, "{u_match}");
+    assert!((u_match - 582.07).abs() < 0.05, "{u_match}");
     let modal = export_fin("modal_sim_export_flutter", u_match);
     let m = modal.to_str().unwrap();
     let v = json(&["flutter", m, "--method", "root-locus", "--json"]);

@@ -6,7 +6,7 @@
 //! The table is at the **fixed Mach** M₀, so the reference is the root locus of Eq (9) with the
 //! piston-theory matrices frozen at M₀ and only the dynamic pressure and `b/U` varying with U
 //! (built here from the library), not the match-point root locus of `flutter` on the fin
-//! (536.25 m/s), where every velocity has its own Mach. For aerodynamics linear in `k` the p-k
+//! (532.52 m/s), where every velocity has its own Mach. For aerodynamics linear in `k` the p-k
 //! roots are the exact roots of Eq (9) (Hassig 1971; `src/flutter/pk.rs`), so the two must
 //! agree to the bisection tolerances.
 
@@ -55,7 +55,7 @@ fn exported_piston_table_gives_the_fixed_mach_root_locus_flutter_by_pk() {
     eprintln!("fixed Mach: Roger root locus {roger} m/s");
     assert!((roger - rl).abs() <= 1e-6 * rl, "Roger {roger} vs {rl}");
 
-    // Not the match point: there the Mach follows U (536.25 m/s, docs/verification.md).
+    // Not the match point: there the Mach follows U (532.52 m/s, docs/verification.md).
     let v = json(&[
         "flutter",
         &example("clamped_fin.toml"),

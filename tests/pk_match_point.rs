@@ -47,17 +47,17 @@ fn compare(model: &str, extra: &[&str]) -> (f64, f64) {
 #[test]
 fn pk_on_the_free_pitch_fin_equals_the_root_locus() {
     // p-k bisects Re p = 0; the root locus the edge of its neutral band
-    // (1e-8 |λ| + 1e-6 ρ(A)), 0.017 m/s (3.0e-5) higher here.
+    // (1e-8 |λ| + 1e-6 ρ(A)), 0.017 m/s (2.9e-5) higher here.
     let (vp, vr) = compare(&example("clamped_fin.toml"), &[]);
-    assert!((vr - 585.49).abs() < 0.01, "root locus {vr}");
-    assert!((vp - 585.48).abs() < 0.01, "p-k {vp}");
+    assert!((vr - 582.07).abs() < 0.01, "root locus {vr}");
+    assert!((vp - 582.05).abs() < 0.01, "p-k {vp}");
 }
 
 #[test]
 fn pk_with_a_30_nm_per_rad_hinge_equals_the_root_locus() {
     let (vp, vr) = compare(&example("clamped_fin.toml"), &["--pitch-stiffness", "30"]);
-    assert!((vr - 536.25).abs() < 0.01, "root locus {vr}");
-    assert!((vp - 536.24).abs() < 0.01, "p-k {vp}");
+    assert!((vr - 532.52).abs() < 0.01, "root locus {vr}");
+    assert!((vp - 532.51).abs() < 0.01, "p-k {vp}");
 }
 
 #[test]

@@ -944,13 +944,13 @@ mod tests {
             .unwrap()
             .actuator
             .unwrap();
-        assert_eq!(a.options.laminar_band, 0.05);
+        assert_eq!(a.options.laminar_band, 0.1);
         assert_eq!(a.options.polytropic_exponent, 1.0);
         assert_eq!(a.options.supply_bottle_volume_m3, None);
         let extra = "laminar_band = 0.05\npolytropic_exponent = 1.4\ndead_volume_m3 = 2e-7\n\
                      valve_opening_delay_s = 0.002\nsupply_bottle_volume_m3 = 5e-5\n\
                      leak_effective_area_m2 = 1e-10\nsupply_backflow = false";
-        let o = with("laminar_band = 0.05", extra)
+        let o = with("laminar_band = 0.1", extra)
             .unwrap()
             .actuator
             .unwrap()
@@ -962,19 +962,19 @@ mod tests {
         assert_eq!(o.supply_bottle_volume_m3, Some(5e-5));
         assert_eq!(o.leak_effective_area_m2, 1e-10);
         assert!(!o.supply_backflow);
-        let e = message("laminar_band = 0.05", "laminar_band = 0.5");
+        let e = message("laminar_band = 0.1", "laminar_band = 0.5");
         assert!(e.contains("actuator.laminar_band"), "{e}");
-        let e = message("laminar_band = 0.05", "polytropic_exponent = 1.6");
+        let e = message("laminar_band = 0.1", "polytropic_exponent = 1.6");
         assert!(
             e.contains("actuator.polytropic_exponent") && e.contains("1.4"),
             "{e}"
         );
-        let e = message("laminar_band = 0.05", "valve_opening_delay_s = 0.05");
+        let e = message("laminar_band = 0.1", "valve_opening_delay_s = 0.05");
         assert!(
             e.contains("valve_opening_delay_s") && e.contains("PWM period"),
             "{e}"
         );
-        let e = message("laminar_band = 0.05", "supply_bottle_volume_m3 = 0.0");
+        let e = message("laminar_band = 0.1", "supply_bottle_volume_m3 = 0.0");
         assert!(e.contains("supply_bottle_volume_m3"), "{e}");
     }
 

@@ -18,7 +18,9 @@
 //!   and a clearly converging ripple change it by 50 times or more;
 //! * **converging** — otherwise `b < 0`, or the last cycle's residual is below the response
 //!   floor ([`ClassifierOptions::response_floor`], 1e-5 of the largest `|θ|`: ~1e-4 deg on the
-//!   reference fin, where a fin held by O-ring friction still creeps by 2-4e-5 deg per cycle);
+//!   reference fin, where a fin held by O-ring friction still creeps by 2-4e-5 deg per cycle),
+//!   or below the absolute floor ([`ClassifierOptions::absolute_floor`], 1e-9 in the signal's
+//!   unit: a fin that never leaves zero, its `|θ|` all round-off, has no relative scale);
 //! * **diverging** — otherwise `b > 0`, or the simulation stopped at the divergence guard.
 //!
 //! Blind spot (documented, inherent to differencing): a structural frequency that is an exact
@@ -51,6 +53,10 @@ pub struct ClassifierOptions {
     /// A last-cycle envelope below this fraction of the largest `|x|` is no response at all
     /// (converging): a fin held by O-ring friction creeps by ~1e-5 deg, which is not flutter.
     pub response_floor: f64,
+    /// A last-cycle envelope below this, in the signal's unit (the simulation classifies the
+    /// pitch in degrees), is no response either: a fin that O-ring friction holds at zero
+    /// from the start has `|θ| ~ 1e-17` deg of round-off, whose envelope is noise.
+    pub absolute_floor: f64,
 }
 
 impl Default for ClassifierOptions {
@@ -61,6 +67,7 @@ impl Default for ClassifierOptions {
             modulation: 0.2,
             settling_fraction: 0.05,
             response_floor: 1e-5,
+            absolute_floor: 1e-9,
         }
     }
 }
@@ -240,7 +247,10 @@ pub fn classify(
     let modulated = interior
         .iter()
         .any(|&l| l - ends_hi > lm || ends_lo - l > lm);
-    out.response = if env[n - 1] <= floor.max(opts.response_floor * scale) {
+    let no_response = floor
+        .max(opts.response_floor * scale)
+        .max(opts.absolute_floor);
+    out.response = if env[n - 1] <= no_response {
         Response::Converging
     } else if modulated || b.abs() <= opts.growth_tolerance {
         Response::Beating
@@ -317,6 +327,37 @@ mod tests {
         assert_eq!(
             classify(&t, &x, TP, false, &opts).response,
             Response::Beating
+        );
+    }
+
+    #[test]
+    fn a_fin_that_never_leaves_zero_is_no_response() {
+        // Reference: the friction run at DC 5 % (`simulate --dc 5 --friction`): the pneumatic
+        // moment never exceeds the O-ring capacity and θ stays within ±5e-17 deg of zero. Its
+        // relative floor is round-off too, so only the absolute floor sees no response; a
+        // sustained 1e-6 deg ripple (above it) is still a response.
+        let w = std::f64::consts::TAU;
+        let noise = |a: f64| move |t: f64| a * (w * 148.3 * t).sin() * (w * 3.1 * t).cos();
+        let opts = ClassifierOptions::default();
+        let (t, x) = signal(noise(5e-17), 2.0);
+        assert_eq!(
+            classify(&t, &x, TP, false, &opts).response,
+            Response::Converging
+        );
+        let (t, x) = signal(noise(1e-6), 2.0);
+        assert_eq!(
+            classify(&t, &x, TP, false, &opts).response,
+            Response::Beating
+        );
+        let no_floor = ClassifierOptions {
+            absolute_floor: 0.0,
+            ..opts
+        };
+        let (t, x) = signal(noise(5e-17), 2.0);
+        assert_ne!(
+            classify(&t, &x, TP, false, &no_floor).response,
+            Response::Converging,
+            "without the absolute floor round-off is classified as a response"
         );
     }
 
