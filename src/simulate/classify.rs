@@ -77,10 +77,13 @@ impl Default for ClassifierOptions {
 pub struct Classification {
     pub response: Response,
     /// `ρ = e^b`, the fitted envelope ratio per PWM cycle (1 = sustained); `None` with fewer
-    /// than three cycles.
+    /// than three cycles. When the window holds no response (converging by the response
+    /// floor), the fit runs over the whole run's cycles that are still above the floor, so a
+    /// residual that decayed to round-off early reports its decay, not the round-off's drift.
     pub envelope_growth_per_cycle: Option<f64>,
     /// Largest over smallest cycle envelope in the window.
     pub envelope_modulation: f64,
+    /// Cycles in the fit, and the start of the first one.
     pub cycles_used: usize,
     pub window_start_s: f64,
     /// Last instant with `|r|` above the settling band; `None` unless converging and settled
@@ -158,34 +161,7 @@ pub fn classify(
     let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let floor = (1e-9 * scale).max(f64::MIN_POSITIVE);
 
-    let mut env = Vec::new();
-    let mut j = 0usize;
-    let sorted = time_s.is_sorted();
-    loop {
-        let (a, b) = (
-            start + j as f64 * period_s,
-            start + (j + 1) as f64 * period_s,
-        );
-        if b > t_end + 1e-9 * period_s {
-            break;
-        }
-        let e = if sorted {
-            // The samples with a ≤ t < b, found by bisection rather than a scan of the run.
-            let (lo, hi) = (
-                time_s.partition_point(|&t| t < a),
-                time_s.partition_point(|&t| t < b),
-            );
-            r[lo..hi.max(lo)].iter().fold(0.0f64, |m, v| m.max(v.abs()))
-        } else {
-            time_s
-                .iter()
-                .zip(&r)
-                .filter(|&(&t, _)| t >= a && t < b)
-                .fold(0.0f64, |m, (_, v)| m.max(v.abs()))
-        };
-        env.push(e.max(floor));
-        j += 1;
-    }
+    let env = cycle_envelopes(time_s, &r, start, period_s, floor);
 
     // Settling: last sample above the band (relative to the last cycle's saw tooth).
     let p2p = peak_to_peak(time_s, x, t_end - period_s, t_end);
@@ -225,16 +201,7 @@ pub fn classify(
     if n < 3 {
         return out;
     }
-    let ln: Vec<f64> = env.iter().map(|e| e.ln()).collect();
-    let mean_j = (n - 1) as f64 / 2.0;
-    let mean_l = ln.iter().sum::<f64>() / n as f64;
-    let (mut sxy, mut sxx) = (0.0, 0.0);
-    for (i, l) in ln.iter().enumerate() {
-        let d = i as f64 - mean_j;
-        sxy += d * (l - mean_l);
-        sxx += d * d;
-    }
-    let b = sxy / sxx;
+    let (b, ln) = log_slope(&env);
     out.envelope_growth_per_cycle = Some(b.exp());
     if stopped {
         out.settling_time_s = None;
@@ -251,6 +218,18 @@ pub fn classify(
         .max(opts.response_floor * scale)
         .max(opts.absolute_floor);
     out.response = if env[n - 1] <= no_response {
+        // No response left in the window: its envelope is round-off, so the decay is read from
+        // the whole run, over the cycles still above the floor.
+        let run = cycle_envelopes(time_s, &r, period_s, period_s, floor);
+        let above = run
+            .iter()
+            .rposition(|&e| e > no_response)
+            .map_or(0, |i| i + 1);
+        if above >= 3 {
+            out.envelope_growth_per_cycle = Some(log_slope(&run[..above]).0.exp());
+            out.window_start_s = period_s;
+            out.cycles_used = above;
+        }
         Response::Converging
     } else if modulated || b.abs() <= opts.growth_tolerance {
         Response::Beating
@@ -263,6 +242,55 @@ pub fn classify(
         out.settling_time_s = None;
     }
     out
+}
+
+/// `max |r|` over each complete PWM cycle from `start` to the end of the run (at least `floor`).
+fn cycle_envelopes(time_s: &[f64], r: &[f64], start: f64, period_s: f64, floor: f64) -> Vec<f64> {
+    let t_end = time_s.last().copied().unwrap_or(0.0);
+    let sorted = time_s.is_sorted();
+    let mut env = Vec::new();
+    let mut j = 0usize;
+    loop {
+        let (a, b) = (
+            start + j as f64 * period_s,
+            start + (j + 1) as f64 * period_s,
+        );
+        if b > t_end + 1e-9 * period_s {
+            break;
+        }
+        let e = if sorted {
+            // The samples with a ≤ t < b, found by bisection rather than a scan of the run.
+            let (lo, hi) = (
+                time_s.partition_point(|&t| t < a),
+                time_s.partition_point(|&t| t < b),
+            );
+            r[lo..hi.max(lo)].iter().fold(0.0f64, |m, v| m.max(v.abs()))
+        } else {
+            time_s
+                .iter()
+                .zip(r)
+                .filter(|&(&t, _)| t >= a && t < b)
+                .fold(0.0f64, |m, (_, v)| m.max(v.abs()))
+        };
+        env.push(e.max(floor));
+        j += 1;
+    }
+    env
+}
+
+/// Least-squares slope `b` of `ln e_j = a + b j` (needs two or more cycles) and the logarithms.
+fn log_slope(env: &[f64]) -> (f64, Vec<f64>) {
+    let n = env.len();
+    let ln: Vec<f64> = env.iter().map(|e| e.ln()).collect();
+    let mean_j = (n - 1) as f64 / 2.0;
+    let mean_l = ln.iter().sum::<f64>() / n as f64;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (i, l) in ln.iter().enumerate() {
+        let d = i as f64 - mean_j;
+        sxy += d * (l - mean_l);
+        sxx += d * d;
+    }
+    (sxy / sxx, ln)
 }
 
 #[cfg(test)]
@@ -328,6 +356,25 @@ mod tests {
             classify(&t, &x, TP, false, &opts).response,
             Response::Beating
         );
+    }
+
+    #[test]
+    fn a_residual_that_reaches_round_off_early_reports_its_decay() {
+        // Reference: x = saw(t) + 0.3 e^{−σt} sin(2π·139 t), σ = 30 1/s: the residual decays by
+        // exactly e^{−σ T_p} = 0.301 per cycle and is below the response floor from ≈ 0.35 s, so
+        // the window (0.5-1 s) holds no response; the decay comes from the cycles before.
+        let sigma = 30.0;
+        let (t, x) = signal(
+            |t| saw(t) + 0.3 * (-sigma * t).exp() * (std::f64::consts::TAU * 139.0 * t).sin(),
+            1.0,
+        );
+        let c = classify(&t, &x, TP, false, &ClassifierOptions::default());
+        assert_eq!(c.response, Response::Converging);
+        let g = c.envelope_growth_per_cycle.expect("cycles above the floor");
+        let expected = (-sigma * TP).exp();
+        assert!((g - expected).abs() < 0.02, "{g} vs {expected}");
+        assert_eq!(c.window_start_s, TP);
+        assert!((5..=9).contains(&c.cycles_used), "{}", c.cycles_used);
     }
 
     #[test]
