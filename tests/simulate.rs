@@ -368,16 +368,15 @@ fn bad_inputs_are_rejected_with_what_is_allowed() {
 fn calibrated_fin_reproduces_the_paper_figures_2_to_4() {
     // Paper Fig 2 (500 m/s, DC 20 and 40 %): converging saw tooth, steady after about 0.35 s;
     // Fig 3 (545 m/s): DC 20 % stable, DC 40 % diverging; Fig 4 (540 m/s, DC 40 %): beating.
-    // Runs of the model's [analysis] duration (1 s), as `simulate` does; docs/calibration.md.
+    // Runs of the model's [analysis] duration (2 s), as `simulate` does; docs/calibration.md.
     let duration = system().model.analysis.duration_s;
     for dc in [0.2, 0.4] {
         let r = run(500.0, dc, 1e-4, duration, false);
         assert_eq!(r.summary.response, Response::Converging, "DC {dc}");
         let ts = r.summary.settling_time_s.expect("settles");
-        // Achieved 0.79 s (DC 20 %) and 0.52 s (DC 40 %) against the paper's "about 0.35 s"
-        // (docs/calibration.md: the calibration trades settling for the flat high-DC boundary):
-        // the bound is the paper's order of magnitude, not its value.
-        assert!(ts > 0.15 && ts < 0.9, "DC {dc}: settling {ts} s");
+        // Achieved 0.38 s (DC 20 %) and 0.33 s (DC 40 %): the paper's "about 0.35 s", read as
+        // ±0.1 s (the band is 5 % of the saw tooth, src/simulate/classify.rs).
+        assert!((0.25..=0.45).contains(&ts), "DC {dc}: settling {ts} s");
     }
     for (u, dc, expected) in [
         (545.0, 0.2, Response::Converging),

@@ -99,6 +99,9 @@ pub struct RawFin {
     pub sweep_le_deg: f64,
     pub thickness_root_m: f64,
     pub thickness_tip_m: Option<f64>,
+    /// Trailing-edge over mid-chord thickness (section linear in chord; 1 = uniform).
+    #[serde(default = "one")]
+    pub trailing_edge_thickness_ratio: f64,
     pub material: RawMaterial,
     /// E2/E0 of the rear zone; the front zone gets E1 = (2 − E2/E0)·E0 (the paper's study).
     #[serde(default = "one")]

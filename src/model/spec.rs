@@ -24,6 +24,8 @@ pub struct FinSpec {
     pub planform: Planform,
     pub thickness_root_m: f64,
     pub thickness_tip_m: f64,
+    /// Trailing-edge over mid-chord thickness of a section linear in chord (1 = uniform).
+    pub trailing_edge_thickness_ratio: f64,
     pub material: Material,
     /// Rear-zone Young's modulus ratio E2/E0; front zone E1 = (2 − E2/E0) E0.
     pub rear_modulus_ratio: f64,

@@ -197,6 +197,12 @@ impl Checker {
             },
             thickness_root_m: t_root,
             thickness_tip_m: t_tip,
+            trailing_edge_thickness_ratio: self.within(
+                &k("trailing_edge_thickness_ratio"),
+                f.trailing_edge_thickness_ratio,
+                0.01,
+                1.99,
+            )?,
             material: self.material("structure.fin.material", f.material)?,
             rear_modulus_ratio: self.within(
                 &k("rear_modulus_ratio"),
@@ -991,6 +997,32 @@ mod tests {
             e.contains("structure.fin.thickness_root_m") && e.contains("> 0"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn wedge_section_ratio_is_read_and_checked() {
+        let wedge = |r: &str| {
+            with(
+                "thickness_tip_m = 0.00227387",
+                &format!("thickness_tip_m = 0.00227387\ntrailing_edge_thickness_ratio = {r}"),
+            )
+        };
+        let Ok(Model {
+            structure: StructureSpec::Fin(f),
+            ..
+        }) = wedge("1.9")
+        else {
+            panic!("a fin");
+        };
+        assert_eq!(f.trailing_edge_thickness_ratio, 1.9);
+        for bad in ["2.0", "0.0", "nan"] {
+            let e = wedge(bad).expect_err("out of range").to_string();
+            assert!(
+                e.contains("structure.fin.trailing_edge_thickness_ratio")
+                    && e.contains("0.01 to 1.99"),
+                "{e}"
+            );
+        }
     }
 
     #[test]

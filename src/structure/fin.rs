@@ -46,6 +46,15 @@ pub const RIGID_PITCH_NAME: &str = "fin rigid pitch";
 pub enum ThicknessDistribution {
     /// Linear in span from `root_m` at y = 0 to `tip_m` at y = span.
     LinearSpanwise { root_m: f64, tip_m: f64 },
+    /// Linear in span (mid-chord thickness `root_m` → `tip_m`) and linear in chord: a wedge
+    /// section whose trailing edge is `trailing_edge_ratio` times the mid-chord thickness and
+    /// leading edge `2 − trailing_edge_ratio` times it (1 = the uniform section). The chord
+    /// average is the mid-chord value, so the mass is that of the uniform fin.
+    Wedge {
+        root_m: f64,
+        tip_m: f64,
+        trailing_edge_ratio: f64,
+    },
     /// Any thickness law `h(x, y)`, m.
     Field(Arc<dyn Fn(f64, f64) -> f64 + Send + Sync>),
 }
@@ -58,16 +67,35 @@ impl std::fmt::Debug for ThicknessDistribution {
                 .field("root_m", root_m)
                 .field("tip_m", tip_m)
                 .finish(),
+            Self::Wedge {
+                root_m,
+                tip_m,
+                trailing_edge_ratio,
+            } => f
+                .debug_struct("Wedge")
+                .field("root_m", root_m)
+                .field("tip_m", tip_m)
+                .field("trailing_edge_ratio", trailing_edge_ratio)
+                .finish(),
             Self::Field(_) => f.write_str("Field(<fn>)"),
         }
     }
 }
 
 impl ThicknessDistribution {
-    /// Thickness at (x, y) on a fin of span `span_m`.
-    pub fn at(&self, x_m: f64, y_m: f64, span_m: f64) -> f64 {
+    /// Thickness at (x, y) on a fin of span `span_m`, `chord_fraction` the local chord
+    /// fraction of x (0 at the leading edge, 1 at the trailing edge).
+    pub fn at(&self, x_m: f64, y_m: f64, span_m: f64, chord_fraction: f64) -> f64 {
         match self {
             Self::LinearSpanwise { root_m, tip_m } => root_m + (tip_m - root_m) * y_m / span_m,
+            Self::Wedge {
+                root_m,
+                tip_m,
+                trailing_edge_ratio,
+            } => {
+                let mid = root_m + (tip_m - root_m) * y_m / span_m;
+                mid * (1.0 + (trailing_edge_ratio - 1.0) * (2.0 * chord_fraction - 1.0))
+            }
             Self::Field(h) => h(x_m, y_m),
         }
     }
@@ -211,7 +239,8 @@ impl FinStructure {
         let mut mass_kg = 0.0;
         for e in 0..mesh.elements.len() {
             let [xc, yc] = mesh.element_centroid(e);
-            let h = self.thickness.at(xc, yc, p.span_m);
+            let chord_fraction = (xc - p.leading_edge_x(yc)) / p.chord(yc);
+            let h = self.thickness.at(xc, yc, p.span_m, chord_fraction);
             if !(h.is_finite() && h > 0.0) {
                 return Err(StructureError::NonPositiveThickness {
                     thickness_m: h,
@@ -219,7 +248,6 @@ impl FinStructure {
                     y_m: yc,
                 });
             }
-            let chord_fraction = (xc - p.leading_edge_x(yc)) / p.chord(yc);
             let young_pa = if chord_fraction < self.zone_split_chord_fraction {
                 self.young_front_pa
             } else {

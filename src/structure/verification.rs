@@ -406,6 +406,45 @@ fn stiff_pitch_spring_approaches_clamped_root() {
     );
 }
 
+/// Wedge section (`ThicknessDistribution::Wedge`, thickness linear in chord): the free-hinge
+/// rigid pitch mode is θ = 1/√I_h with the closed form of a plate of thickness
+/// h(x) = a + b x: I_h = ρ s {(a + b x_h)[(c − x_h)³ + x_h³]/3 + b[(c − x_h)⁴ − x_h⁴]/4} plus the
+/// rotary inertia ρ s [h(c)⁴ − h(0)⁴]/(48 b). The elements carry their centroid thickness, so
+/// the discrete inertia converges to it at second order in the chordwise element size.
+#[test]
+fn wedge_section_pitch_inertia_converges_to_its_closed_form() {
+    let (c, hm, rho, xh, span, ratio): (f64, f64, f64, f64, f64, f64) =
+        (0.1, 0.002, 2800.0, 0.025, 0.08, 1.8);
+    let (a, b) = (hm * (2.0 - ratio), 2.0 * (ratio - 1.0) * hm / c);
+    let inertia = rho
+        * span
+        * ((a + b * xh) * ((c - xh).powi(3) + xh.powi(3)) / 3.0
+            + b * ((c - xh).powi(4) - xh.powi(4)) / 4.0
+            + ((a + b * c).powi(4) - a.powi(4)) / (48.0 * b));
+    let expected = 1.0 / inertia.sqrt();
+    let error = |n_chord: usize| {
+        let mut fin = reference_fin(span);
+        fin.n_chord = n_chord;
+        fin.thickness = ThicknessDistribution::Wedge {
+            root_m: hm,
+            tip_m: hm,
+            trailing_edge_ratio: ratio,
+        };
+        let modes = fin.build().unwrap();
+        assert_eq!(modes.modal.modes[0].description, RIGID_PITCH_NAME);
+        (modes.modal.relative_pitch[0] - expected) / expected
+    };
+    let (e8, e16) = (error(8), error(16));
+    assert!(e8.abs() < 3e-3, "8 chordwise elements: {e8:e}");
+    let order = (e8 / e16).log2();
+    assert!(
+        (1.8..2.2).contains(&order),
+        "{e8:e} → {e16:e}: order {order}"
+    );
+    // The uniform section (ratio 1) is the plate's exact closed form (see above); the mass of
+    // the wedge equals it (the chord average is the mid-chord thickness).
+}
+
 /// Fictitious pitch inertia: with inertia J on θ and a soft spring K, the pitch mode is the
 /// single-DOF oscillator √(K/(J + I_h))/2π, I_h the fin's hinge inertia (closed form for a
 /// rectangular plate, see `free_hinge_gives_exact_rigid_pitch_mode`).
