@@ -62,6 +62,42 @@ fn simulate_at_545_m_s_dc_40_diverges_and_stops_cleanly() {
         "--json",
     ]);
     assert_eq!(v["response"], "diverging");
+    // The default divergence guard, 20°: the run stops on the first step beyond it.
+    assert_eq!(v["stop"]["reason"], "pitch_limit");
+    let p = v["stop"]["pitch_deg"].as_f64().unwrap();
+    assert!((20.0..20.5).contains(&p), "{p}");
+}
+
+#[test]
+fn the_divergence_guard_is_the_models_pitch_limit() {
+    // `[analysis] pitch_limit_deg = 16`: the same diverging run stops at 16°, earlier.
+    let m = edited_example(
+        "pitch_limit_16",
+        "duration_s = 2.0",
+        "duration_s = 2.0\npitch_limit_deg = 16.0",
+    );
+    let args = |m: &str| json(&["simulate", m, "--velocity", "545", "--dc", "40", "--json"]);
+    let (v16, v20) = (args(&m), args(&example("clamped_fin.toml")));
+    assert_eq!(v16["response"], "diverging");
+    let p = v16["stop"]["pitch_deg"].as_f64().unwrap();
+    assert!((16.0..16.5).contains(&p), "{p}");
+    let (t16, t20) = (
+        v16["stop"]["time_s"].as_f64().unwrap(),
+        v20["stop"]["time_s"].as_f64().unwrap(),
+    );
+    assert!(t16 < t20, "{t16} vs {t20}");
+    for bad in ["0.0", "120.0", "nan"] {
+        let m = edited_example(
+            &format!("pitch_limit_bad_{bad}"),
+            "duration_s = 2.0",
+            &format!("duration_s = 2.0\npitch_limit_deg = {bad}"),
+        );
+        let e = failure(&["simulate", &m, "--velocity", "545", "--dc", "40"]);
+        assert!(
+            e.contains("analysis.pitch_limit_deg") && e.contains("≤ 90"),
+            "{e}"
+        );
+    }
 }
 
 #[test]

@@ -233,6 +233,8 @@ pub struct AnalysisSpec {
     pub velocity_points: usize,
     pub time_step_s: f64,
     pub duration_s: f64,
+    /// Divergence guard of the time simulation on |θ|, deg (default 20).
+    pub pitch_limit_deg: f64,
 }
 
 impl AnalysisSpec {

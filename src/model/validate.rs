@@ -888,6 +888,17 @@ impl Checker {
             )?,
             time_step_s: self.positive(&k("time_step_s"), a.time_step_s.unwrap_or(1e-4))?,
             duration_s: self.positive(&k("duration_s"), a.duration_s.unwrap_or(0.5))?,
+            pitch_limit_deg: match a.pitch_limit_deg {
+                Some(v) if !(v.is_finite() && v > 0.0 && v <= 90.0) => {
+                    return Err(self.out_of_range(
+                        &k("pitch_limit_deg"),
+                        v,
+                        "an angle > 0 and ≤ 90",
+                    ));
+                }
+                Some(v) => v,
+                None => 20.0,
+            },
         })
     }
 }

@@ -30,7 +30,7 @@
 //! **Initial state** (the paper): `x(0) = 0` (or a given modal state), both cylinders at `P_atm`.
 //!
 //! **Divergence guard**: the run stops cleanly when `|θ|` exceeds
-//! [`SimulationOptions::pitch_limit_rad`], when a piston bottoms out, or on a non-finite state;
+//! [`SimulationOptions::pitch_limit_rad`] (the model's `[analysis] pitch_limit_deg`, 20°), when a piston bottoms out, or on a non-finite state;
 //! the history then ends at the last good step and the stop reason carries the time.
 //!
 //! **Code paths**: on an x86_64 CPU with AVX the time marching runs in a copy compiled with AVX

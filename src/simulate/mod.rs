@@ -120,6 +120,7 @@ pub fn options_for_model(model: &Model) -> SimulationOptions {
     SimulationOptions {
         time_step_s: model.analysis.time_step_s,
         duration_s: model.analysis.duration_s,
+        pitch_limit_rad: model.analysis.pitch_limit_deg.to_radians(),
         pneumatic: model.actuator.map_or_else(Default::default, |a| a.options),
         ..SimulationOptions::default()
     }
