@@ -14,8 +14,8 @@
 //!   [`ClassifierOptions::growth_tolerance`] (a sustained oscillation). The default tolerance,
 //!   ±5 % per PWM cycle, is what the eye reads as "neither growing nor decaying" on the paper's
 //!   plots: over the second half of a 1 s run (12 cycles) such an envelope changes by less
-//!   than a factor 1.8, while the pneumatic transient (≈ ×0.7 per cycle on the reference fin)
-//!   and a clearly converging ripple change it by 50 times or more;
+//!   than a factor 1.8, while the pneumatic transient (×0.5-0.75 per cycle on the reference
+//!   fin at 500 m/s) and a clearly converging ripple change it by 50 times or more;
 //! * **converging** — otherwise `b < 0`, or the last cycle's residual is below the response
 //!   floor ([`ClassifierOptions::response_floor`], 1e-5 of the largest `|θ|`: ~1e-4 deg on the
 //!   reference fin, where a fin held by O-ring friction still creeps by 2-4e-5 deg per cycle),
@@ -460,8 +460,9 @@ mod tests {
 
     #[test]
     fn a_sustained_ripple_is_found_under_a_decaying_pneumatic_transient() {
-        // The reference fin near its boundary: the mean pressure still builds by ×0.72 per cycle
-        // (a decaying copy of the saw tooth) while a 141 Hz ripple stays constant. Over the
+        // The session-2 reference fin near its boundary: the mean pressure still builds by
+        // ×0.72 per cycle (a decaying copy of the saw tooth) while a 141 Hz ripple stays
+        // constant. Over the
         // second half of a 1 s run the transient is 0.72^12 ≈ 2e-2 of its start and the ripple
         // dominates the residual: beating.
         let w = std::f64::consts::TAU;
