@@ -154,17 +154,10 @@ pub fn fin_structure(f: &crate::model::FinSpec, pitch_stiffness_nm_per_rad: f64)
     let e0 = f.material.youngs_modulus_pa;
     FinStructure {
         planform: f.planform,
-        thickness: if f.trailing_edge_thickness_ratio == 1.0 {
-            ThicknessDistribution::LinearSpanwise {
-                root_m: f.thickness_root_m,
-                tip_m: f.thickness_tip_m,
-            }
-        } else {
-            ThicknessDistribution::Wedge {
-                root_m: f.thickness_root_m,
-                tip_m: f.thickness_tip_m,
-                trailing_edge_ratio: f.trailing_edge_thickness_ratio,
-            }
+        thickness: ThicknessDistribution::Linear {
+            root_m: f.thickness_root_m,
+            tip_m: f.thickness_tip_m,
+            trailing_edge_ratio: f.trailing_edge_thickness_ratio,
         },
         young_front_pa: (2.0 - f.rear_modulus_ratio) * e0,
         young_rear_pa: f.rear_modulus_ratio * e0,

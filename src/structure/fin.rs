@@ -44,13 +44,12 @@ pub const RIGID_PITCH_NAME: &str = "fin rigid pitch";
 /// Fin thickness over the planform.
 #[derive(Clone)]
 pub enum ThicknessDistribution {
-    /// Linear in span from `root_m` at y = 0 to `tip_m` at y = span.
-    LinearSpanwise { root_m: f64, tip_m: f64 },
-    /// Linear in span (mid-chord thickness `root_m` → `tip_m`) and linear in chord: a wedge
-    /// section whose trailing edge is `trailing_edge_ratio` times the mid-chord thickness and
-    /// leading edge `2 − trailing_edge_ratio` times it (1 = the uniform section). The chord
-    /// average is the mid-chord value, so the mass is that of the uniform fin.
-    Wedge {
+    /// Linear in span, mid-chord thickness `root_m` at y = 0 to `tip_m` at y = span, and
+    /// linear in chord: the trailing edge `trailing_edge_ratio` times the mid-chord thickness,
+    /// the leading edge `2 − trailing_edge_ratio` times it (1: the uniform section; above 1 a
+    /// wedge). The chord average is the mid-chord value, so the mass does not depend on the
+    /// ratio.
+    Linear {
         root_m: f64,
         tip_m: f64,
         trailing_edge_ratio: f64,
@@ -62,17 +61,12 @@ pub enum ThicknessDistribution {
 impl std::fmt::Debug for ThicknessDistribution {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Self::LinearSpanwise { root_m, tip_m } => f
-                .debug_struct("LinearSpanwise")
-                .field("root_m", root_m)
-                .field("tip_m", tip_m)
-                .finish(),
-            Self::Wedge {
+            Self::Linear {
                 root_m,
                 tip_m,
                 trailing_edge_ratio,
             } => f
-                .debug_struct("Wedge")
+                .debug_struct("Linear")
                 .field("root_m", root_m)
                 .field("tip_m", tip_m)
                 .field("trailing_edge_ratio", trailing_edge_ratio)
@@ -87,8 +81,7 @@ impl ThicknessDistribution {
     /// fraction of x (0 at the leading edge, 1 at the trailing edge).
     pub fn at(&self, x_m: f64, y_m: f64, span_m: f64, chord_fraction: f64) -> f64 {
         match self {
-            Self::LinearSpanwise { root_m, tip_m } => root_m + (tip_m - root_m) * y_m / span_m,
-            Self::Wedge {
+            Self::Linear {
                 root_m,
                 tip_m,
                 trailing_edge_ratio,
@@ -164,9 +157,10 @@ impl FinStructure {
     ) -> Self {
         Self {
             planform,
-            thickness: ThicknessDistribution::LinearSpanwise {
+            thickness: ThicknessDistribution::Linear {
                 root_m: thickness_m,
                 tip_m: thickness_m,
+                trailing_edge_ratio: 1.0,
             },
             young_front_pa: young_pa,
             young_rear_pa: young_pa,

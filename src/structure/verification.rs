@@ -406,7 +406,7 @@ fn stiff_pitch_spring_approaches_clamped_root() {
     );
 }
 
-/// Wedge section (`ThicknessDistribution::Wedge`, thickness linear in chord): the free-hinge
+/// Wedge section (`ThicknessDistribution::Linear` with a trailing-edge ratio ≠ 1): the free-hinge
 /// rigid pitch mode is θ = 1/√I_h with the closed form of a plate of thickness
 /// h(x) = a + b x: I_h = ρ s {(a + b x_h)[(c − x_h)³ + x_h³]/3 + b[(c − x_h)⁴ − x_h⁴]/4} plus the
 /// rotary inertia ρ s [h(c)⁴ − h(0)⁴]/(48 b). The elements carry their centroid thickness, so
@@ -425,7 +425,7 @@ fn wedge_section_pitch_inertia_converges_to_its_closed_form() {
     let error = |n_chord: usize| {
         let mut fin = reference_fin(span);
         fin.n_chord = n_chord;
-        fin.thickness = ThicknessDistribution::Wedge {
+        fin.thickness = ThicknessDistribution::Linear {
             root_m: hm,
             tip_m: hm,
             trailing_edge_ratio: ratio,
@@ -601,9 +601,10 @@ fn swept_fin() -> FinStructure {
         2800.0,
         0.25,
     );
-    fin.thickness = ThicknessDistribution::LinearSpanwise {
+    fin.thickness = ThicknessDistribution::Linear {
         root_m: 0.003,
         tip_m: 0.001,
+        trailing_edge_ratio: 1.0,
     };
     fin
 }
