@@ -878,6 +878,16 @@ impl Checker {
                 &format!("a supersonic velocity (> {sound:.1} m/s, the speed of sound at the flight altitude): piston theory needs M > 1"),
             ));
         }
+        let pitch_limit_deg = a
+            .pitch_limit_deg
+            .unwrap_or(crate::simulate::coupled::DEFAULT_PITCH_LIMIT_DEG);
+        if !(pitch_limit_deg.is_finite() && pitch_limit_deg > 0.0 && pitch_limit_deg <= 90.0) {
+            return Err(self.out_of_range(
+                &k("pitch_limit_deg"),
+                pitch_limit_deg,
+                "an angle > 0 and ≤ 90",
+            ));
+        }
         Ok(AnalysisSpec {
             velocity_min_m_s: vmin,
             velocity_max_m_s: vmax,
@@ -888,17 +898,7 @@ impl Checker {
             )?,
             time_step_s: self.positive(&k("time_step_s"), a.time_step_s.unwrap_or(1e-4))?,
             duration_s: self.positive(&k("duration_s"), a.duration_s.unwrap_or(0.5))?,
-            pitch_limit_deg: match a.pitch_limit_deg {
-                Some(v) if !(v.is_finite() && v > 0.0 && v <= 90.0) => {
-                    return Err(self.out_of_range(
-                        &k("pitch_limit_deg"),
-                        v,
-                        "an angle > 0 and ≤ 90",
-                    ));
-                }
-                Some(v) => v,
-                None => 20.0,
-            },
+            pitch_limit_deg,
         })
     }
 }

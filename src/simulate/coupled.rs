@@ -74,6 +74,9 @@ pub struct SimulationOptions {
     pub initial_gas: Option<ActuatorState>,
 }
 
+/// The default divergence guard on |θ|, deg (`[analysis] pitch_limit_deg`).
+pub const DEFAULT_PITCH_LIMIT_DEG: f64 = 20.0;
+
 impl Default for SimulationOptions {
     fn default() -> Self {
         Self {
@@ -81,7 +84,7 @@ impl Default for SimulationOptions {
             duration_s: 0.5,
             friction: false,
             corrections: 1,
-            pitch_limit_rad: 20f64.to_radians(),
+            pitch_limit_rad: DEFAULT_PITCH_LIMIT_DEG.to_radians(),
             pneumatic: PneumaticOptions::default(),
             classifier: ClassifierOptions::default(),
             initial_state: None,
