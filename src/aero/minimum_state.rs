@@ -24,7 +24,9 @@
 use faer::linalg::solvers::SolveLstsq;
 use faer::{Mat, c64};
 
-use super::rfa::{RfaError, RfaFitError, check_lags_and_zero_frequency, fit_error_of};
+use super::rfa::{
+    RfaError, RfaFitError, check_lags_and_zero_frequency, fit_error_of, rational_into,
+};
 
 /// A fitted minimum-state approximation.
 #[derive(Debug, Clone)]
@@ -79,18 +81,8 @@ impl MinimumStateRfa {
 
     /// `Q̂(s̄)` row-major into `out`, allocation-free.
     fn eval_into(&self, s: c64, out: &mut [c64]) {
-        let n = self.n_modes();
-        for i in 0..n {
-            for j in 0..n {
-                let mut z = c64::new(self.a[0][(i, j)], 0.0)
-                    + s * self.a[1][(i, j)]
-                    + s * s * self.a[2][(i, j)];
-                for (l, &g) in self.lags.iter().enumerate() {
-                    z += s / (s + g) * (self.d[(i, l)] * self.e[(l, j)]);
-                }
-                out[i * n + j] = z;
-            }
-        }
+        let (d, e) = (&self.d, &self.e);
+        rational_into(&self.a, &self.lags, |i, j, l| d[(i, l)] * e[(l, j)], s, out);
     }
 }
 

@@ -96,18 +96,7 @@ impl RogerRfa {
 
     /// `Q̂(s̄)` row-major into `out`, allocation-free.
     fn eval_into(&self, s: c64, out: &mut [c64]) {
-        let n = self.n_modes();
-        for i in 0..n {
-            for j in 0..n {
-                let mut z = c64::new(self.a[0][(i, j)], 0.0)
-                    + s * self.a[1][(i, j)]
-                    + s * s * self.a[2][(i, j)];
-                for (l, &g) in self.lags.iter().enumerate() {
-                    z += s / (s + g) * self.a[3 + l][(i, j)];
-                }
-                out[i * n + j] = z;
-            }
-        }
+        rational_into(&self.a, &self.lags, |i, j, l| self.a[3 + l][(i, j)], s, out);
     }
 }
 
@@ -296,6 +285,29 @@ pub fn roger_fit_sampled(
         })
         .collect();
     roger_fit(&ks, &qs, aero.reference_semichord_m(), lags, terms)
+}
+
+/// `Q̂(s̄) = A0 + s̄ A1 + s̄² A2 + Σ_l s̄/(s̄ + γ_l) C_l` row-major into `out`, allocation-free,
+/// for either form of Eq 5: `poly` holds `A0, A1, A2` (first), `lag(i, j, l)` is entry (i, j)
+/// of `C_l` (Roger: `A_{3+l}`; minimum state: `D_il E_lj`).
+pub(super) fn rational_into(
+    poly: &[Mat<f64>],
+    lags: &[f64],
+    lag: impl Fn(usize, usize, usize) -> f64,
+    s: c64,
+    out: &mut [c64],
+) {
+    let n = poly[0].nrows();
+    for i in 0..n {
+        for j in 0..n {
+            let mut z =
+                c64::new(poly[0][(i, j)], 0.0) + s * poly[1][(i, j)] + s * s * poly[2][(i, j)];
+            for (l, &g) in lags.iter().enumerate() {
+                z += s / (s + g) * lag(i, j, l);
+            }
+            out[i * n + j] = z;
+        }
+    }
 }
 
 impl super::tabulated::FrequencyDomainAero for RogerRfa {
