@@ -73,11 +73,11 @@ pub fn equivalent_boundary(
 ) -> Result<Vec<EquivalentPoint>, EquivalentError> {
     let n = options.pneumatic.polytropic_exponent;
     let r = simulate(sys, velocity_m_s, &DutyCommand::Step(dc), options)?;
-    if r.stop.diverged() || r.summary.response == crate::simulate::Response::Diverging {
+    if r.stop.stopped() || r.summary.response == crate::simulate::Response::Diverging {
         return Err(EquivalentError::NotSteady {
             velocity_m_s,
             dc_percent: 100.0 * dc,
-            response: format!("{:?}", r.summary.response).to_lowercase(),
+            response: r.summary.response.name().to_string(),
         });
     }
     let act = sys.model.actuator.ok_or(SimulationError::NoActuator)?;

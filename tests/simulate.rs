@@ -113,7 +113,7 @@ fn time_step_study_at_500_m_s_dc_40_converges_at_second_order() {
     let r1 = run(500.0, 0.4, 1e-4, d, false);
     let r2 = run(500.0, 0.4, 5e-5, d, false);
     let r3 = run(500.0, 0.4, 2.5e-5, d, false);
-    assert!(r1.stop == r3.stop && !r1.stop.diverged());
+    assert!(r1.stop == r3.stop && !r1.stop.stopped());
     let d12 = max_pitch_difference_deg(&r1, &r2);
     let d23 = max_pitch_difference_deg(&r2, &r3);
     let p2p = r3.summary.pitch_peak_to_peak_deg;
@@ -279,7 +279,7 @@ fn a_ramped_schedule_runs_with_a_bounded_sub_step_cache() {
         ..base()
     };
     let r = simulate(system(), 500.0, &cmd, o).expect("runs");
-    assert!(!r.stop.diverged());
+    assert!(!r.stop.stopped());
     let cycles = (0.3_f64 / 0.04).ceil() as usize;
     assert!(r.diagnostics.discretizations_computed <= 2 * cycles);
     assert!(r.diagnostics.split_pieces > 0);
@@ -321,7 +321,7 @@ fn divergence_is_stopped_cleanly_with_finite_outputs() {
     // Well above linear flutter (560.2 m/s with the free pitch): the run must stop at the guard
     // (or a bottomed piston) and report diverging, with every recorded value finite.
     let r = run(700.0, 0.4, 1e-4, 0.5, false);
-    assert!(r.stop.diverged(), "{:?}", r.stop);
+    assert!(r.stop.stopped(), "{:?}", r.stop);
     assert_eq!(r.summary.response, Response::Diverging);
     assert!(
         r.history

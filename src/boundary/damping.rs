@@ -22,10 +22,12 @@
 
 use serde::Serialize;
 
-use super::bisect::bracket_and_bisect;
+use super::bisect::{Sample, bracket_and_bisect};
 use super::frequency::dominant_frequency_hz;
 use crate::simulate::classify::sample_at;
-use crate::simulate::{DutyCommand, SimulationError, SimulationOptions, simulate};
+use crate::simulate::{
+    DutyCommand, Response, SimulationError, SimulationOptions, SimulationResult, simulate,
+};
 use crate::stability::pencil::{ModelOrder, PencilError, PencilOptions, matrix_pencil_multi};
 use crate::system::AeroelasticSystem;
 
@@ -37,10 +39,20 @@ pub enum DampingError {
     #[error("matrix-pencil fit of the strobed perturbation: {0}")]
     Pencil(#[from] PencilError),
     #[error(
-        "a run at {velocity_m_s} m/s stopped at the divergence guard: the perturbation \
-         dynamics cannot be read there (it counts as unstable in a boundary search)"
+        "a run at {velocity_m_s} m/s diverged (an oscillation growing to a guard): the \
+         perturbation dynamics cannot be read there (it counts as unstable in a boundary search)"
     )]
     Diverged { velocity_m_s: f64 },
+    #[error(
+        "a run at {velocity_m_s} m/s ended at a {} (the fin carried to a guard by the \
+         steady hinge moment, its oscillation not growing): no flutter statement is possible \
+         there (a boundary search steps over it)",
+        .outcome.name()
+    )]
+    Limit {
+        velocity_m_s: f64,
+        outcome: Response,
+    },
     #[error("{0}")]
     Options(String),
 }
@@ -80,6 +92,22 @@ pub struct PerturbationDamping {
     pub frequency_hz: Option<f64>,
     /// `−σ / √(σ² + ω²)` with that frequency.
     pub damping_ratio: Option<f64>,
+}
+
+/// A run a guard stopped: a limit (static or stroke) or divergence, as its class says.
+fn stopped_run(r: &SimulationResult, u: f64) -> Result<(), DampingError> {
+    if !r.stop.stopped() {
+        return Ok(());
+    }
+    match r.summary.response {
+        resp @ (Response::StaticLimit | Response::StrokeLimit | Response::Undetermined) => {
+            Err(DampingError::Limit {
+                velocity_m_s: u,
+                outcome: resp,
+            })
+        }
+        _ => Err(DampingError::Diverged { velocity_m_s: u }),
+    }
 }
 
 /// The perturbation-difference damping at velocity `u` and duty cycle `dc` (signed fraction).
@@ -122,9 +150,7 @@ pub fn perturbation_damping(
             ..simulation.clone()
         },
     )?;
-    if pre.stop.diverged() {
-        return Err(DampingError::Diverged { velocity_m_s: u });
-    }
+    stopped_run(&pre, u)?;
     let continuation = SimulationOptions {
         duration_s: cycles as f64 * period,
         initial_state: Some(pre.final_state.clone()),
@@ -132,9 +158,7 @@ pub fn perturbation_damping(
         ..simulation.clone()
     };
     let a = simulate(sys, u, &cmd, continuation.clone())?;
-    if a.stop.diverged() {
-        return Err(DampingError::Diverged { velocity_m_s: u });
-    }
+    stopped_run(&a, u)?;
     let scales: Vec<f64> = pre
         .history
         .modal
@@ -158,9 +182,7 @@ pub fn perturbation_damping(
             ..continuation
         },
     )?;
-    if b.stop.diverged() {
-        return Err(DampingError::Diverged { velocity_m_s: u });
-    }
+    stopped_run(&b, u)?;
     let (ha, hb) = (&a.history, &b.history);
     let len = ha.time_s.len().min(hb.time_s.len());
     let strobed: Vec<Vec<f64>> = ha
@@ -245,31 +267,40 @@ pub struct BisectionProtocol {
 pub struct DampingBoundary {
     pub dc_percent: f64,
     pub friction: bool,
-    /// Midpoint of the final bracket, m/s; `None` if `σ < 0` up to the maximum.
+    /// Midpoint of the final bracket, m/s; `None` if `σ < 0` up to the maximum or when no
+    /// stable velocity lies below the first unstable one.
     pub flutter_velocity_m_s: Option<f64>,
     /// Frequency and damping at the stable end of the final bracket.
     pub frequency_hz: Option<f64>,
     /// Final bracket `[stable, unstable]`, m/s.
     pub bracket_m_s: Option<(f64, f64)>,
-    /// True when the start velocity was already unstable.
+    /// True when the first analysable velocity was already unstable.
     pub at_sweep_start: bool,
+    /// Where instability was first seen when there is no bracket, m/s.
+    pub unstable_from_m_s: Option<f64>,
+    /// The highest velocity below the boundary at a static or stroke limit, m/s, and its
+    /// outcome.
+    pub limit_up_to_m_s: Option<f64>,
+    pub limit_outcome: Option<Response>,
     pub evaluations: Vec<PerturbationDamping>,
 }
 
-/// `σ` at `u`; a run that diverges before the window counts as unstable.
+/// `σ` at `u`; a run that diverges counts as unstable, one at a static or stroke limit as a
+/// limit (stepped over).
 fn growth(
     sys: &AeroelasticSystem,
     dc: f64,
     u: f64,
     p: &BisectionProtocol,
     evals: &mut Vec<PerturbationDamping>,
-) -> Result<f64, DampingError> {
+) -> Result<Sample, DampingError> {
     match perturbation_damping(sys, dc, u, &p.simulation, &p.damping) {
         Ok(d) => {
             evals.push(d);
-            Ok(d.growth_rate_per_s)
+            Ok(Sample::Growth(d.growth_rate_per_s))
         }
-        Err(DampingError::Diverged { .. }) => Ok(f64::INFINITY),
+        Err(DampingError::Diverged { .. }) => Ok(Sample::Growth(f64::INFINITY)),
+        Err(DampingError::Limit { outcome, .. }) => Ok(Sample::Limit(outcome)),
         Err(e) => Err(e),
     }
 }
@@ -297,6 +328,13 @@ pub fn damping_boundary(
         p.tolerance_m_s,
         |u| growth(sys, dc, u, p, &mut evals),
     )?;
+    if let Some(m) = c.limit_in_bracket_m_s {
+        return Err(DampingError::Options(format!(
+            "the bisection met a static or stroke limit at {m} m/s inside the bracket {:?} m/s: \
+             the boundary cannot be resolved there",
+            c.bracket_m_s
+        )));
+    }
     let Some((a, b)) = c.bracket_m_s else {
         return Ok(DampingBoundary {
             dc_percent: super::percent(dc),
@@ -305,6 +343,9 @@ pub fn damping_boundary(
             frequency_hz: None,
             bracket_m_s: None,
             at_sweep_start: c.at_sweep_start,
+            unstable_from_m_s: c.unstable_from_m_s,
+            limit_up_to_m_s: c.limit_up_to_m_s,
+            limit_outcome: c.limit_outcome,
             evaluations: evals,
         });
     };
@@ -320,6 +361,9 @@ pub fn damping_boundary(
         frequency_hz,
         bracket_m_s: Some((a, b)),
         at_sweep_start: c.at_sweep_start,
+        unstable_from_m_s: c.unstable_from_m_s,
+        limit_up_to_m_s: c.limit_up_to_m_s,
+        limit_outcome: c.limit_outcome,
         evaluations: evals,
     })
 }

@@ -16,8 +16,8 @@
 
 use serde::Serialize;
 
-use super::bisect::bracket_and_bisect;
-use crate::simulate::{DutyCommand, SimulationError, SimulationOptions, setup};
+use super::bisect::{Sample, bracket_and_bisect};
+use crate::simulate::{DutyCommand, Response, SimulationError, SimulationOptions, setup};
 use crate::stability::floquet::{
     Departure, FloquetError, Multiplier, ShootingOptions, find_periodic_orbit, floquet_report,
     monodromy,
@@ -38,6 +38,25 @@ pub enum FloquetCriterionError {
          (it counts as unstable in a boundary search)"
     )]
     Diverged { velocity_m_s: f64 },
+    #[error(
+        "the run at {velocity_m_s} m/s ended at a {} (the fin carried to a guard by the \
+         steady hinge moment, its oscillation not growing): there is no periodic orbit inside \
+         the guard to analyse (a boundary search steps over it)",
+        .outcome.name()
+    )]
+    Limit {
+        velocity_m_s: f64,
+        outcome: Response,
+    },
+    #[error(
+        "the bisection met a static or stroke limit at {velocity_m_s} m/s inside the bracket \
+         {stable_m_s}-{unstable_m_s} m/s: the boundary cannot be resolved there"
+    )]
+    LimitInBracket {
+        velocity_m_s: f64,
+        stable_m_s: f64,
+        unstable_m_s: f64,
+    },
 }
 
 /// Settings of the Floquet analysis.
@@ -111,8 +130,16 @@ pub fn floquet_at(
     base.duration_s = cycles * period;
     let mut sim = setup(sys, u, &DutyCommand::Step(dc), base)?;
     let first = sim.clone().run()?;
-    if first.stop.diverged() {
-        return Err(FloquetCriterionError::Diverged { velocity_m_s: u });
+    if first.stop.stopped() {
+        return Err(match first.summary.response {
+            resp @ (Response::StaticLimit | Response::StrokeLimit | Response::Undetermined) => {
+                FloquetCriterionError::Limit {
+                    velocity_m_s: u,
+                    outcome: resp,
+                }
+            }
+            _ => FloquetCriterionError::Diverged { velocity_m_s: u },
+        });
     }
     let n2 = first.final_state.len();
     let template = first.final_gas;
@@ -147,7 +174,7 @@ pub fn floquet_at(
         gas.gas_mass_kg = [z[n2], z[n2 + 1]];
         sim.restart_from(z[..n2].to_vec(), gas, period)?;
         let r = sim.run()?;
-        if r.stop.diverged() {
+        if r.stop.stopped() {
             left_guard = true;
             return Err(SimulationError::InvalidOption {
                 name: "one-cycle map",
@@ -189,10 +216,18 @@ pub fn floquet_at(
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FloquetBoundary {
     pub dc_percent: f64,
-    /// Midpoint of the final bracket, m/s; `None` if stable up to the maximum.
+    /// Midpoint of the final bracket, m/s; `None` if stable up to the maximum or when no stable
+    /// velocity lies below the first unstable one.
     pub flutter_velocity_m_s: Option<f64>,
     pub bracket_m_s: Option<(f64, f64)>,
+    /// True when the first analysable velocity was already unstable.
     pub at_sweep_start: bool,
+    /// Where instability was first seen when there is no bracket, m/s.
+    pub unstable_from_m_s: Option<f64>,
+    /// The highest velocity below the boundary at a static or stroke limit, m/s, and its
+    /// outcome.
+    pub limit_up_to_m_s: Option<f64>,
+    pub limit_outcome: Option<Response>,
     /// How the dominant multiplier leaves the unit circle (at the unstable end of the bracket).
     pub departure: Option<Departure>,
     /// Folded frequency of the dominant multiplier at the boundary, Hz.
@@ -229,12 +264,20 @@ pub fn floquet_boundary(
             Ok(p) => {
                 let g = p.exponent_per_s;
                 evals.push(p);
-                Ok(g)
+                Ok(Sample::Growth(g))
             }
-            Err(FloquetCriterionError::Diverged { .. }) => Ok(f64::INFINITY),
+            Err(FloquetCriterionError::Diverged { .. }) => Ok(Sample::Growth(f64::INFINITY)),
+            Err(FloquetCriterionError::Limit { outcome, .. }) => Ok(Sample::Limit(outcome)),
             Err(e) => Err(e),
         },
     )?;
+    if let (Some(m), Some((a, b))) = (c.limit_in_bracket_m_s, c.bracket_m_s) {
+        return Err(FloquetCriterionError::LimitInBracket {
+            velocity_m_s: m,
+            stable_m_s: a,
+            unstable_m_s: b,
+        });
+    }
     // The departure is read at the lowest unstable velocity analysed (the bracket's unstable end
     // when its orbit was found, else the next one up that was).
     let unstable = evals
@@ -246,6 +289,9 @@ pub fn floquet_boundary(
         flutter_velocity_m_s: c.velocity_m_s,
         bracket_m_s: c.bracket_m_s,
         at_sweep_start: c.at_sweep_start,
+        unstable_from_m_s: c.unstable_from_m_s,
+        limit_up_to_m_s: c.limit_up_to_m_s,
+        limit_outcome: c.limit_outcome,
         departure: unstable.map(|p| p.departure),
         folded_frequency_hz: unstable.map(|p| p.folded_frequency_hz),
         evaluations: evals,

@@ -8,6 +8,13 @@
 //!    steps: the first beating (or, if beating never shows, diverging) velocity is the
 //!    boundary; if every fine step converges the boundary is `U_c` itself.
 //!
+//! Only flutter (beating or diverging) counts: a run at a static or stroke limit (the steady
+//! hinge moment carries the fin to a guard, its oscillation not growing; or an undetermined
+//! run) is stepped over, the highest such velocity below the boundary reported
+//! ([`PaperBoundary::limit_up_to_m_s`]). A search whose first analysable velocity already
+//! flutters has no converging run below it: it is flagged ([`PaperBoundary::at_sweep_start`])
+//! and gives no flutter velocity.
+//!
 //! The response class is [`crate::simulate::classify`]'s (the envelope of `θ(t) − θ(t − T_p)`
 //! over the second half of the run). The boundary frequency is the dominant frequency of that
 //! residual in the boundary run.
@@ -47,7 +54,8 @@ pub struct PaperBoundary {
     pub dc_percent: f64,
     pub friction: bool,
     /// The beating-onset velocity (the paper's flutter velocity), m/s; `None` when every run
-    /// up to the maximum converged.
+    /// up to the maximum converged, and when no run converged below the first fluttering one
+    /// ([`Self::at_sweep_start`]).
     pub flutter_velocity_m_s: Option<f64>,
     /// Dominant frequency of the non-periodic response at the boundary, Hz.
     pub frequency_hz: Option<f64>,
@@ -55,8 +63,14 @@ pub struct PaperBoundary {
     pub response_at_boundary: Option<Response>,
     /// The highest velocity that converged below the boundary, m/s.
     pub last_converging_m_s: Option<f64>,
-    /// True when the very first velocity already did not converge (lower the start).
+    /// True when the first analysable velocity already fluttered (no converging run below).
     pub at_sweep_start: bool,
+    /// The velocity of that first fluttering run, m/s (when [`Self::at_sweep_start`]).
+    pub unstable_from_m_s: Option<f64>,
+    /// The highest velocity below the boundary (or up to the maximum, without one) whose run
+    /// ended at a static or stroke limit or was undetermined, m/s, and that run's outcome.
+    pub limit_up_to_m_s: Option<f64>,
+    pub limit_outcome: Option<Response>,
     pub runs: Vec<ProtocolRun>,
 }
 
@@ -124,14 +138,17 @@ pub fn paper_boundary(
         ((p.velocity_max_m_s - p.velocity_start_m_s) / p.coarse_step_m_s + 1e-9).floor() as usize;
     let mut last_converging = None;
     let mut first_bad = None;
+    let mut limit: Option<(f64, Response)> = None;
     for j in 0..=n_coarse {
         let u = p.velocity_start_m_s + j as f64 * p.coarse_step_m_s;
         let out = one(u)?;
-        if out.0 == Response::Converging {
-            last_converging = Some(u);
-        } else {
-            first_bad = Some((u, out));
-            break;
+        match out.0 {
+            Response::Converging => last_converging = Some(u),
+            r if r.is_flutter() => {
+                first_bad = Some((u, out));
+                break;
+            }
+            r => limit = Some((u, r)),
         }
     }
     let mut boundary = None;
@@ -142,15 +159,32 @@ pub fn paper_boundary(
             let out = one(u)?;
             match out.0 {
                 Response::Converging => last_converging = Some(u),
-                _ => {
+                r if r.is_flutter() => {
                     boundary = Some((u, out));
                     break;
                 }
+                r => limit = Some((u, r)),
             }
         }
     }
     let at_sweep_start = last_converging.is_none() && first_bad.is_some();
-    let boundary = boundary.or(first_bad);
+    let unstable_from_m_s = if at_sweep_start {
+        first_bad.as_ref().map(|(u, _)| *u)
+    } else {
+        None
+    };
+    let boundary = if at_sweep_start {
+        None
+    } else {
+        boundary.or(first_bad)
+    };
+    // Limits above the boundary are not reported (the search stops there).
+    let below = boundary
+        .as_ref()
+        .map(|(u, _)| *u)
+        .or(unstable_from_m_s)
+        .unwrap_or(f64::INFINITY);
+    let limit = limit.filter(|(u, _)| *u < below);
     let period = 1.0 / sys.model.actuator.map_or(f64::NAN, |a| a.pwm_frequency_hz);
     let (flutter_velocity_m_s, frequency_hz, response_at_boundary) = match boundary {
         None => (None, None, None),
@@ -170,6 +204,9 @@ pub fn paper_boundary(
         response_at_boundary,
         last_converging_m_s: last_converging,
         at_sweep_start,
+        unstable_from_m_s,
+        limit_up_to_m_s: limit.map(|(u, _)| u),
+        limit_outcome: limit.map(|(_, r)| r),
         runs,
     })
 }

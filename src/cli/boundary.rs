@@ -95,7 +95,17 @@ pub struct Row {
     /// Highest velocity found stable below the boundary (paper: converging; damping: the stable
     /// end of the final bracket), m/s.
     pub last_stable_m_s: Option<f64>,
+    /// True when the first analysable velocity already fluttered: no stable velocity below it,
+    /// so no flutter velocity (see `unstable_from_m_s`).
     pub at_sweep_start: bool,
+    /// With `at_sweep_start`: the lowest velocity found unstable, m/s.
+    pub unstable_from_m_s: Option<f64>,
+    /// The highest velocity below the boundary (or up to the maximum, without one) where the
+    /// run ended at a limit instead of a flutter statement, m/s, and that limit
+    /// (`static_limit`: the steady hinge moment drives the fin past the pitch guard;
+    /// `stroke_limit`: a piston bottoms out; `undetermined`).
+    pub limit_up_to_m_s: Option<f64>,
+    pub limit: Option<String>,
     pub simulations: usize,
     /// Floquet: how the dominant multiplier leaves the unit circle (plus_one, minus_one,
     /// complex_pair).
@@ -113,11 +123,12 @@ impl From<&PaperBoundary> for Row {
             friction: b.friction,
             flutter_velocity_m_s: b.flutter_velocity_m_s,
             frequency_hz: b.frequency_hz,
-            response_at_boundary: b
-                .response_at_boundary
-                .map(|r| format!("{r:?}").to_lowercase()),
+            response_at_boundary: b.response_at_boundary.map(|r| r.name().to_string()),
             last_stable_m_s: b.last_converging_m_s,
             at_sweep_start: b.at_sweep_start,
+            unstable_from_m_s: b.unstable_from_m_s,
+            limit_up_to_m_s: b.limit_up_to_m_s,
+            limit: b.limit_outcome.map(|r| r.name().to_string()),
             simulations: b.runs.len(),
             departure: None,
             folded_frequency_hz: None,
@@ -136,6 +147,9 @@ impl From<&DampingBoundary> for Row {
             response_at_boundary: None,
             last_stable_m_s: b.bracket_m_s.map(|(a, _)| a),
             at_sweep_start: b.at_sweep_start,
+            unstable_from_m_s: b.unstable_from_m_s,
+            limit_up_to_m_s: b.limit_up_to_m_s,
+            limit: b.limit_outcome.map(|r| r.name().to_string()),
             // Three runs per point: up to the window, then the reference and the perturbed continuation.
             simulations: 3 * b.evaluations.len(),
             departure: None,
@@ -164,6 +178,9 @@ impl From<&FloquetBoundary> for Row {
             response_at_boundary: None,
             last_stable_m_s: b.bracket_m_s.map(|(a, _)| a),
             at_sweep_start: b.at_sweep_start,
+            unstable_from_m_s: b.unstable_from_m_s,
+            limit_up_to_m_s: b.limit_up_to_m_s,
+            limit: b.limit_outcome.map(|r| r.name().to_string()),
             simulations: b.evaluations.iter().map(|e| e.map_evaluations).sum(),
             departure: b.departure.map(|d| departure_name(d).to_string()),
             folded_frequency_hz: b.folded_frequency_hz,
@@ -186,15 +203,20 @@ struct Summary<'a> {
     boundary: &'a [Row],
 }
 
-const HEADER: &str = "dc_percent,friction,flutter_velocity_m_s,frequency_hz,response_at_boundary,last_stable_m_s,at_sweep_start,simulations,departure,folded_frequency_hz\n";
+const HEADER: &str = "dc_percent,friction,flutter_velocity_m_s,frequency_hz,response_at_boundary,last_stable_m_s,at_sweep_start,unstable_from_m_s,limit_up_to_m_s,limit,simulations,departure,folded_frequency_hz,error\n";
 
 fn opt(v: Option<f64>) -> String {
     v.map_or(String::new(), |v| format!("{v:.6}"))
 }
 
 fn csv_line(r: &Row) -> String {
+    // The error is free text: quoted, its quotes doubled (RFC 4180).
+    let error = r
+        .error
+        .as_deref()
+        .map_or(String::new(), |e| format!("\"{}\"", e.replace('"', "\"\"")));
     format!(
-        "{},{},{},{},{},{},{},{},{},{}\n",
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
         r.dc_percent,
         r.friction,
         opt(r.flutter_velocity_m_s),
@@ -202,10 +224,41 @@ fn csv_line(r: &Row) -> String {
         r.response_at_boundary.as_deref().unwrap_or(""),
         opt(r.last_stable_m_s),
         r.at_sweep_start,
+        opt(r.unstable_from_m_s),
+        opt(r.limit_up_to_m_s),
+        r.limit.as_deref().unwrap_or(""),
         r.simulations,
         r.departure.as_deref().unwrap_or(""),
-        opt(r.folded_frequency_hz)
+        opt(r.folded_frequency_hz),
+        error
     )
+}
+
+/// What a row says besides its velocity, for the text output: where the search met a limit,
+/// and why a row has no velocity.
+pub(crate) fn row_note(r: &Row) -> String {
+    let mut note = String::new();
+    if let (Some(u), Some(kind)) = (r.limit_up_to_m_s, r.limit.as_deref()) {
+        note.push_str(&format!("  {} up to {u:.1} m/s", kind.replace('_', " ")));
+    }
+    if r.at_sweep_start {
+        let u = r.unstable_from_m_s.unwrap_or(f64::NAN);
+        if r.limit_up_to_m_s.is_some() {
+            note.push_str(&format!(
+                "  (unstable from {u:.1} m/s, the first velocity above the limit: flutter sets in where the fin cannot be trimmed; no boundary)"
+            ));
+        } else {
+            note.push_str(&format!(
+                "  (unstable from {u:.1} m/s, the first velocity analysed: the boundary lies below it; lower --velocity-start)"
+            ));
+        }
+    }
+    note
+}
+
+/// A row without an answer: its search failed, or found no stable velocity below instability.
+pub(crate) fn unresolved(r: &Row) -> bool {
+    r.error.is_some() || r.at_sweep_start
 }
 
 /// Duty cycles given on the command line, checked (percent, −100 to 100).
@@ -309,6 +362,9 @@ fn failed_row(dc_percent: f64, friction: bool, e: &anyhow::Error, quiet: bool) -
         response_at_boundary: Some("failed".into()),
         last_stable_m_s: None,
         at_sweep_start: false,
+        unstable_from_m_s: None,
+        limit_up_to_m_s: None,
+        limit: None,
         simulations: 0,
         departure: None,
         folded_frequency_hz: None,
@@ -411,7 +467,7 @@ pub fn run(a: Args) -> Result<()> {
                             b.dc_percent,
                             b.friction,
                             r.velocity_m_s,
-                            format!("{:?}", r.response).to_lowercase(),
+                            r.response.name(),
                             opt(r.envelope_growth_per_cycle)
                         ));
                     }
@@ -513,6 +569,14 @@ pub fn run(a: Args) -> Result<()> {
     } else {
         print_human(&rows, wall);
     }
+    let failed = rows.iter().filter(|r| unresolved(r)).count();
+    if failed > 0 {
+        anyhow::bail!(
+            "{}: {failed} of {} boundaries unresolved (a failed search, or unstable from the first velocity analysed); the table has the reason per row",
+            a.model.display(),
+            rows.len()
+        );
+    }
     Ok(())
 }
 
@@ -604,15 +668,15 @@ fn print_human(rows: &[Row], wall: f64) {
                 .or(r.departure.as_deref())
                 .unwrap_or(if r.flutter_velocity_m_s.is_some() {
                     "σ = 0"
+                } else if r.at_sweep_start {
+                    "unstable"
+                } else if r.limit.is_some() {
+                    "no flutter"
                 } else {
                     "stable"
                 }),
             r.simulations,
-            if r.at_sweep_start {
-                "  (not converging at the start velocity: lower --velocity-start)"
-            } else {
-                ""
-            }
+            row_note(r)
         );
     }
     println!("{} boundaries in {wall:.2} s", rows.len());

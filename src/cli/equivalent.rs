@@ -314,14 +314,12 @@ fn print_human(s: &Summary) {
             let u = r
                 .flutter_velocity_m_s
                 .map_or("none".into(), |u| format!("{u:.1}"));
-            if r.at_sweep_start {
-                println!(
-                    "{:6.1}  {:>13}  (not converging at the start velocity: lower --velocity-start)",
-                    r.dc_percent, u
-                );
-            } else {
-                println!("{:6.1}  {:>13}", r.dc_percent, u);
-            }
+            println!(
+                "{:6.1}  {:>13}{}",
+                r.dc_percent,
+                u,
+                super::boundary::row_note(r)
+            );
         }
     }
     println!("done in {:.2} s", s.wall_time_s);

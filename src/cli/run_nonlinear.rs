@@ -66,7 +66,8 @@ pub fn nonlinear_section(
     let sys = AeroelasticSystem::build(model, Some(0.0))?;
     let a = &model.analysis;
     // Search from 85 % of the free-pitch linear flutter speed: the gas spring lowers it by a
-    // few percent, and far below it the static deflection at high DC can reach the guard.
+    // few percent. (Far below it the static deflection at high DC can reach the guard; the
+    // search steps over such static limits, so the start only saves time.)
     let start = linear_flutter_m_s
         .map_or(a.velocity_min_m_s, |u| (0.85 * u).max(a.velocity_min_m_s))
         .floor();
@@ -166,7 +167,7 @@ pub fn nonlinear_section(
         step_responses.push(StepResponse {
             dc_percent: dc,
             velocity_m_s: reference,
-            response: format!("{:?}", s.response).to_lowercase(),
+            response: s.response.name().to_string(),
             pitch_mean_deg: s.pitch_mean_deg,
             pitch_peak_to_peak_deg: s.pitch_peak_to_peak_deg,
             settling_time_s: s.settling_time_s,
@@ -237,7 +238,7 @@ pub fn markdown(n: &NonlinearSection) -> String {
             r.dc_percent,
             fmt(r.flutter_velocity_m_s),
             if r.at_sweep_start {
-                " (at the search start)"
+                " (unstable from the search start: no boundary)"
             } else {
                 ""
             },

@@ -115,8 +115,9 @@ fn write_outputs(dir: &std::path::Path, r: &SimulationResult, title: &str) -> Re
         .map_or("schedule".into(), |d| format!("DC {d:.0} %"));
     Plot::new(
         &format!(
-            "{title}: fin pitch, U = {:.0} m/s, {dc} ({:?})",
-            s.velocity_m_s, s.response
+            "{title}: fin pitch, U = {:.0} m/s, {dc} ({})",
+            s.velocity_m_s,
+            s.response.name()
         ),
         "time (s)",
         "fin pitch (deg)",
@@ -188,12 +189,12 @@ pub fn run(a: Args) -> Result<()> {
 fn print_human(r: &SimulationResult) {
     let s = &r.summary;
     println!(
-        "U = {:.1} m/s, DC = {}, friction {}: {:?} (envelope x{} per PWM cycle, {} cycles)",
+        "U = {:.1} m/s, DC = {}, friction {}: {} (envelope x{} per PWM cycle, {} cycles)",
         s.velocity_m_s,
         s.dc_percent
             .map_or("schedule".into(), |d| format!("{d:.1} %")),
         if s.friction { "on" } else { "off" },
-        s.response,
+        s.response.name(),
         s.classification
             .envelope_growth_per_cycle
             .map_or("-".into(), |g| format!("{g:.4}")),

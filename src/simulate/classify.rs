@@ -21,22 +21,82 @@
 //!   reference fin, where a fin held by O-ring friction still creeps by 2-4e-5 deg per cycle),
 //!   or below the absolute floor ([`ClassifierOptions::absolute_floor`], 1e-9 in the signal's
 //!   unit: a fin that never leaves zero, its `|θ|` all round-off, has no relative scale);
-//! * **diverging** — otherwise `b > 0`, or the simulation stopped at the divergence guard.
+//! * **diverging** — otherwise `b > 0`.
+//!
+//! **A run stopped at a guard** (the pitch guard `[analysis] pitch_limit_deg`, or a piston
+//! bottoming out) is classified from what it did before the stop, because reaching a guard is
+//! not by itself flutter:
+//!
+//! * with three or more complete PWM cycles before the stop, the residual's envelope over the
+//!   last (up to four) of them is read as above: growing is **diverging** (flutter stopped at the
+//!   guard), sustained or modulated is **beating**; decaying, or below the response floor, means
+//!   the oscillation about the mean was not growing: the steady hinge moment carried the fin to
+//!   the guard, a **static limit** (pitch guard) or a **stroke limit** (a piston bottomed out);
+//! * with fewer cycles (the guard reached within the pneumatic transient), the last sample's
+//!   pitch is split into its quasi-static part `θ_qs = G(0) M` (the static gain of the
+//!   aeroelastic state space times the hinge moment, [`GuardStop::quasi_static`]) and the
+//!   dynamic rest `θ − θ_qs`: a quasi-static part at least as large as the rest is a limit, a
+//!   larger dynamic part is diverging; without a static gain (a singular system: free rigid
+//!   modes) the class is undetermined.
 //!
 //! Blind spot (documented, inherent to differencing): a structural frequency that is an exact
 //! multiple of `f_p` cancels in `r`.
 
 use serde::Serialize;
 
-/// The response class of the paper's criterion.
+/// The outcome of a run: the response classes of the paper's criterion, and the two ways a run
+/// can end at a guard without fluttering.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "snake_case")]
 pub enum Response {
     Converging,
     Beating,
+    /// An oscillation growing at a structural frequency (stopped at a guard or not).
     Diverging,
-    /// Fewer than three complete PWM cycles in the analysis window.
+    /// The steady hinge moment drove the fin past the pitch guard, the oscillation about the
+    /// mean not growing: a limit of the actuator's authority at this speed, not flutter.
+    StaticLimit,
+    /// A piston bottomed out, the oscillation about the mean not growing.
+    StrokeLimit,
+    /// Fewer than three complete PWM cycles in the analysis window, or a guard reached within
+    /// the transient of a system without a static gain.
     Undetermined,
+}
+
+impl Response {
+    /// Beating or diverging: what a boundary search counts as flutter.
+    pub fn is_flutter(self) -> bool {
+        matches!(self, Self::Beating | Self::Diverging)
+    }
+
+    /// The snake_case name, as in the JSON and CSV outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Converging => "converging",
+            Self::Beating => "beating",
+            Self::Diverging => "diverging",
+            Self::StaticLimit => "static_limit",
+            Self::StrokeLimit => "stroke_limit",
+            Self::Undetermined => "undetermined",
+        }
+    }
+}
+
+/// Which guard stopped a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Guard {
+    /// `|θ|` exceeded the pitch guard.
+    Pitch,
+    /// A piston bottomed out.
+    Stroke,
+}
+
+/// A run that a guard stopped: which guard, and the quasi-static pitch `G(0) M` at the last
+/// recorded sample (same unit as the classified signal), where the system has a static gain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GuardStop {
+    pub guard: Guard,
+    pub quasi_static: Option<f64>,
 }
 
 /// Classifier settings.
@@ -146,13 +206,13 @@ pub fn peak_to_peak(time_s: &[f64], x: &[f64], t_a: f64, t_b: f64) -> f64 {
     if hi >= lo { hi - lo } else { 0.0 }
 }
 
-/// Classify a pitch history `x(t)` (any unit) driven at PWM period `period_s`. `stopped` says the
-/// run hit the divergence guard.
+/// Classify a pitch history `x(t)` (any unit) driven at PWM period `period_s`. `stopped` says
+/// which guard ended the run, if one did.
 pub fn classify(
     time_s: &[f64],
     x: &[f64],
     period_s: f64,
-    stopped: bool,
+    stopped: Option<GuardStop>,
     opts: &ClassifierOptions,
 ) -> Classification {
     let t_end = time_s.last().copied().unwrap_or(0.0);
@@ -194,19 +254,17 @@ pub fn classify(
         window_start_s: start,
         settling_time_s,
     };
-    if stopped {
-        out.response = Response::Diverging;
-        out.settling_time_s = None;
+    let no_response = floor
+        .max(opts.response_floor * scale)
+        .max(opts.absolute_floor);
+    if let Some(stop) = stopped {
+        return classify_stopped(time_s, x, &r, period_s, stop, floor, no_response, opts, out);
     }
     if n < 3 {
         return out;
     }
     let (b, ln) = log_slope(&env);
     out.envelope_growth_per_cycle = Some(b.exp());
-    if stopped {
-        out.settling_time_s = None;
-        return out;
-    }
     let ends_hi = ln[0].max(ln[n - 1]);
     let ends_lo = ln[0].min(ln[n - 1]);
     let interior = &ln[1..n - 1];
@@ -214,9 +272,6 @@ pub fn classify(
     let modulated = interior
         .iter()
         .any(|&l| l - ends_hi > lm || ends_lo - l > lm);
-    let no_response = floor
-        .max(opts.response_floor * scale)
-        .max(opts.absolute_floor);
     out.response = if env[n - 1] <= no_response {
         // No response left in the window: its envelope is round-off, so the decay is read from
         // the whole run, over the cycles still above the floor.
@@ -241,6 +296,57 @@ pub fn classify(
     if out.response != Response::Converging {
         out.settling_time_s = None;
     }
+    out
+}
+
+/// The class of a run a guard stopped (see the module doc).
+#[allow(clippy::too_many_arguments)]
+fn classify_stopped(
+    time_s: &[f64],
+    x: &[f64],
+    r: &[f64],
+    period_s: f64,
+    stop: GuardStop,
+    floor: f64,
+    no_response: f64,
+    opts: &ClassifierOptions,
+    mut out: Classification,
+) -> Classification {
+    let limit = match stop.guard {
+        Guard::Pitch => Response::StaticLimit,
+        Guard::Stroke => Response::StrokeLimit,
+    };
+    out.settling_time_s = None;
+    let run = cycle_envelopes(time_s, r, period_s, period_s, floor);
+    let n = run.len();
+    if n >= 3 {
+        let last = &run[n - n.min(4)..];
+        let b = log_slope(last).0;
+        out.envelope_growth_per_cycle = Some(b.exp());
+        out.cycles_used = last.len();
+        out.window_start_s = period_s * (1 + n - last.len()) as f64;
+        out.envelope_modulation = last.iter().cloned().fold(0.0, f64::max)
+            / last.iter().cloned().fold(f64::INFINITY, f64::min);
+        out.response = if last[last.len() - 1] <= no_response || b < -opts.growth_tolerance {
+            limit
+        } else if b > opts.growth_tolerance {
+            Response::Diverging
+        } else {
+            Response::Beating
+        };
+        return out;
+    }
+    out.cycles_used = n;
+    out.response = match (stop.quasi_static, x.last()) {
+        (Some(q), Some(&last)) if q.is_finite() => {
+            if q.abs() >= (last - q).abs() {
+                limit
+            } else {
+                Response::Diverging
+            }
+        }
+        _ => Response::Undetermined,
+    };
     out
 }
 
@@ -326,7 +432,7 @@ mod tests {
             |t| saw(t) + 0.3 * (-sigma * t).exp() * (std::f64::consts::TAU * 137.0 * t).sin(),
             0.6,
         );
-        let c = classify(&t, &x, TP, false, &ClassifierOptions::default());
+        let c = classify(&t, &x, TP, None, &ClassifierOptions::default());
         assert_eq!(c.response, Response::Converging);
         let expected = (-sigma * TP).exp();
         let g = c.envelope_growth_per_cycle.expect("enough cycles");
@@ -347,13 +453,13 @@ mod tests {
         };
         let opts = ClassifierOptions::default();
         let (t, x) = signal(ripple(3e-5), 1.0);
-        let c = classify(&t, &x, TP, false, &opts);
+        let c = classify(&t, &x, TP, None, &opts);
         assert_eq!(c.response, Response::Converging);
         let g = c.envelope_growth_per_cycle.expect("enough cycles");
         assert!((g - 0.953).abs() < 0.01, "{g}");
         let (t, x) = signal(ripple(3e-2), 1.0);
         assert_eq!(
-            classify(&t, &x, TP, false, &opts).response,
+            classify(&t, &x, TP, None, &opts).response,
             Response::Beating
         );
     }
@@ -368,7 +474,7 @@ mod tests {
             |t| saw(t) + 0.3 * (-sigma * t).exp() * (std::f64::consts::TAU * 139.0 * t).sin(),
             1.0,
         );
-        let c = classify(&t, &x, TP, false, &ClassifierOptions::default());
+        let c = classify(&t, &x, TP, None, &ClassifierOptions::default());
         assert_eq!(c.response, Response::Converging);
         let g = c.envelope_growth_per_cycle.expect("cycles above the floor");
         let expected = (-sigma * TP).exp();
@@ -388,12 +494,12 @@ mod tests {
         let opts = ClassifierOptions::default();
         let (t, x) = signal(noise(5e-17), 2.0);
         assert_eq!(
-            classify(&t, &x, TP, false, &opts).response,
+            classify(&t, &x, TP, None, &opts).response,
             Response::Converging
         );
         let (t, x) = signal(noise(1e-6), 2.0);
         assert_eq!(
-            classify(&t, &x, TP, false, &opts).response,
+            classify(&t, &x, TP, None, &opts).response,
             Response::Beating
         );
         let no_floor = ClassifierOptions {
@@ -402,7 +508,7 @@ mod tests {
         };
         let (t, x) = signal(noise(5e-17), 2.0);
         assert_ne!(
-            classify(&t, &x, TP, false, &no_floor).response,
+            classify(&t, &x, TP, None, &no_floor).response,
             Response::Converging,
             "without the absolute floor round-off is classified as a response"
         );
@@ -415,7 +521,7 @@ mod tests {
             |t| saw(t) + 0.01 * (sigma * t).exp() * (std::f64::consts::TAU * 137.3 * t).sin(),
             0.6,
         );
-        let c = classify(&t, &x, TP, false, &ClassifierOptions::default());
+        let c = classify(&t, &x, TP, None, &ClassifierOptions::default());
         assert_eq!(c.response, Response::Diverging);
         let g = c.envelope_growth_per_cycle.expect("enough cycles");
         assert!((g - (sigma * TP).exp()).abs() < 0.01, "{g}");
@@ -431,7 +537,7 @@ mod tests {
             |t| saw(t) + 0.05 * ((w * 140.0 * t).sin() + 0.6 * (w * 143.0 * t).sin()),
             0.8,
         );
-        let c = classify(&t, &x, TP, false, &ClassifierOptions::default());
+        let c = classify(&t, &x, TP, None, &ClassifierOptions::default());
         assert_eq!(c.response, Response::Beating, "{c:?}");
         assert!(c.envelope_modulation > 2.0);
     }
@@ -451,7 +557,7 @@ mod tests {
                 |t| saw(t) + 0.05 * (sigma * t).exp() * (w * 141.0 * t).sin(),
                 1.0,
             );
-            let c = classify(&t, &x, TP, false, &ClassifierOptions::default());
+            let c = classify(&t, &x, TP, None, &ClassifierOptions::default());
             assert_eq!(c.response, expected, "ratio {ratio}: {c:?}");
             let g = c.envelope_growth_per_cycle.expect("cycles");
             assert!((g - ratio).abs() < 0.01, "{g} vs {ratio}");
@@ -471,20 +577,88 @@ mod tests {
             |t| saw(t) * (1.0 - (sigma_gas * t).exp()) + 0.02 * (w * 141.0 * t).sin(),
             1.0,
         );
-        let c = classify(&t, &x, TP, false, &ClassifierOptions::default());
+        let c = classify(&t, &x, TP, None, &ClassifierOptions::default());
         assert_eq!(c.response, Response::Beating, "{c:?}");
     }
 
     #[test]
-    fn a_pure_saw_tooth_is_converging_and_a_stopped_run_is_diverging() {
+    fn a_pure_saw_tooth_is_converging_and_a_short_run_is_undetermined() {
         let (t, x) = signal(saw, 0.5);
-        let c = classify(&t, &x, TP, false, &ClassifierOptions::default());
+        let c = classify(&t, &x, TP, None, &ClassifierOptions::default());
         assert_eq!(c.response, Response::Converging);
         assert_eq!(c.settling_time_s, Some(TP));
-        let c = classify(&t, &x, TP, true, &ClassifierOptions::default());
-        assert_eq!(c.response, Response::Diverging);
         let (t, x) = signal(saw, 0.1);
-        let c = classify(&t, &x, TP, false, &ClassifierOptions::default());
+        let c = classify(&t, &x, TP, None, &ClassifierOptions::default());
         assert_eq!(c.response, Response::Undetermined);
+    }
+
+    /// `x` up to the first sample above `limit` (that sample excluded, as the simulation
+    /// records it).
+    fn until_above(t: Vec<f64>, x: Vec<f64>, limit: f64) -> (Vec<f64>, Vec<f64>) {
+        let k = x.iter().position(|v| v.abs() > limit).unwrap_or(x.len());
+        (t[..k].to_vec(), x[..k].to_vec())
+    }
+
+    #[test]
+    fn a_mean_pushed_past_the_guard_is_a_static_limit_and_a_growing_ripple_is_diverging() {
+        // Reference (known answers by construction): the reference fin at 380 m/s, DC 40 %: the
+        // mean pitch builds as 18.4 (1 − e^{−t/0.06 s}) deg under a 3 deg saw tooth with a
+        // decaying 140 Hz ripple; its saw-tooth peaks cross 20 deg after a few cycles. The
+        // oscillation about the mean decays: a static limit, not flutter; through a bottomed
+        // piston, a stroke limit. The same mean with a ripple growing ×1.3 per cycle is flutter.
+        let w = std::f64::consts::TAU;
+        let mean = |t: f64| 18.4 * (1.0 - (-t / 0.06).exp());
+        let pushed =
+            move |t: f64| mean(t) + 1.5 * saw(t) + 0.5 * (-20.0 * t).exp() * (w * 140.0 * t).sin();
+        let (t, x) = signal(pushed, 2.0);
+        let (t, x) = until_above(t, x, 20.0);
+        assert!(t.last().unwrap() / TP > 4.0, "stops after several cycles");
+        let opts = ClassifierOptions::default();
+        for (guard, expected) in [
+            (Guard::Pitch, Response::StaticLimit),
+            (Guard::Stroke, Response::StrokeLimit),
+        ] {
+            let stop = GuardStop {
+                guard,
+                quasi_static: None,
+            };
+            let c = classify(&t, &x, TP, Some(stop), &opts);
+            assert_eq!(c.response, expected, "{c:?}");
+            assert!(c.envelope_growth_per_cycle.unwrap() < 1.0);
+            assert_eq!(c.settling_time_s, None);
+        }
+        let sigma = f64::ln(1.3) / TP;
+        let growing =
+            move |t: f64| 12.0 + 1.5 * saw(t) + 0.05 * (sigma * t).exp() * (w * 140.0 * t).sin();
+        let (t, x) = signal(growing, 2.0);
+        let (t, x) = until_above(t, x, 20.0);
+        let stop = GuardStop {
+            guard: Guard::Pitch,
+            quasi_static: None,
+        };
+        let c = classify(&t, &x, TP, Some(stop), &opts);
+        assert_eq!(c.response, Response::Diverging, "{c:?}");
+        let g = c.envelope_growth_per_cycle.unwrap();
+        assert!((g - 1.3).abs() < 0.05, "{g}");
+    }
+
+    #[test]
+    fn a_guard_reached_within_the_transient_is_split_by_its_quasi_static_part() {
+        // Fewer than three cycles before the stop: the last sample's pitch against its
+        // quasi-static part G(0)·M. 19.9 deg of which 19 quasi-static: a static limit; 19.9 deg
+        // of which 6 quasi-static (a 14 deg oscillation about it): diverging; no static gain:
+        // undetermined.
+        let (t, x) = signal(|t| 19.9 * (t / 0.05).min(1.0), 0.05);
+        let opts = ClassifierOptions::default();
+        let at = |q: Option<f64>| {
+            let stop = GuardStop {
+                guard: Guard::Pitch,
+                quasi_static: q,
+            };
+            classify(&t, &x, TP, Some(stop), &opts).response
+        };
+        assert_eq!(at(Some(19.0)), Response::StaticLimit);
+        assert_eq!(at(Some(6.0)), Response::Diverging);
+        assert_eq!(at(None), Response::Undetermined);
     }
 }

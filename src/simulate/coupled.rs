@@ -29,9 +29,14 @@
 //!
 //! **Initial state** (the paper): `x(0) = 0` (or a given modal state), both cylinders at `P_atm`.
 //!
-//! **Divergence guard**: the run stops cleanly when `|θ|` exceeds
-//! [`SimulationOptions::pitch_limit_rad`] (the model's `[analysis] pitch_limit_deg`, 20°), when a piston bottoms out, or on a non-finite state;
-//! the history then ends at the last good step and the stop reason carries the time.
+//! **Guards**: the run stops cleanly when `|θ|` exceeds [`SimulationOptions::pitch_limit_rad`]
+//! (the model's `[analysis] pitch_limit_deg`, 20°) or when a piston bottoms out; the history then
+//! ends at the last good step and the stop reason carries the time. Reaching a guard is not by
+//! itself flutter: the classifier reads what the run did before ([`super::classify`]: diverging,
+//! or a static / stroke limit), with the quasi-static pitch `G(0) M` of the last sample
+//! ([`CoupledSimulation::static_pitch_per_moment`]). A non-finite state is a numerical failure,
+//! an error ([`SimulationError::NumericalFailure`]) with the time and the state entry, never a
+//! response.
 //!
 //! **Code paths**: on an x86_64 CPU with AVX the time marching runs in a copy compiled with AVX
 //! (chosen at run time, [`CoupledSimulation::run`]); its results are bit for bit the baseline
@@ -40,7 +45,7 @@
 use serde::Serialize;
 
 use super::SimulationError;
-use super::classify::{ClassifierOptions, classify};
+use super::classify::{ClassifierOptions, Guard, GuardStop, classify};
 use super::history::TimeHistory;
 use super::stepper::{StepLength, StructuralStepper};
 use super::summary::{SimulationSummary, summarize};
@@ -74,6 +79,9 @@ pub struct SimulationOptions {
     pub initial_gas: Option<ActuatorState>,
 }
 
+/// PWM cycles a run goes on past the pitch guard, to classify it (see [`CoupledSimulation::run`]).
+const SHADOW_CYCLES: f64 = 4.0;
+
 /// The default divergence guard on |θ|, deg (`[analysis] pitch_limit_deg`).
 pub const DEFAULT_PITCH_LIMIT_DEG: f64 = 20.0;
 
@@ -100,12 +108,21 @@ pub enum StopReason {
     Completed,
     PitchLimit { time_s: f64, pitch_deg: f64 },
     PistonBottomedOut { time_s: f64, cylinder: usize },
-    NonFinite { time_s: f64 },
 }
 
 impl StopReason {
-    pub fn diverged(&self) -> bool {
+    /// Whether a guard stopped the run before its end (see [`Self::guard`]).
+    pub fn stopped(&self) -> bool {
         !matches!(self, Self::Completed)
+    }
+
+    /// The guard that stopped the run, if one did.
+    pub fn guard(&self) -> Option<Guard> {
+        match self {
+            Self::Completed => None,
+            Self::PitchLimit { .. } => Some(Guard::Pitch),
+            Self::PistonBottomedOut { .. } => Some(Guard::Stroke),
+        }
     }
 }
 
@@ -148,6 +165,19 @@ pub struct CoupledSimulation {
     options: SimulationOptions,
     velocity_m_s: f64,
     duty_label: Option<f64>,
+    /// `G(0) = C_θ (−A)⁻¹ B`, rad per N·m; `None` for a singular `A`.
+    static_gain: Option<f64>,
+}
+
+/// The static gain `C_θ (−A)⁻¹ B` of a state space (pitch per unit steady hinge moment, rad per
+/// N·m), `None` when `A` is singular (a free rigid mode) or the solve is not accurate.
+fn static_gain(ss: &StateSpace) -> Option<f64> {
+    use faer::linalg::solvers::Solve;
+    let x = ss.a.full_piv_lu().solve(&ss.b);
+    let residual = &ss.a * &x - &ss.b;
+    let scale = ss.a.norm_l2() * x.norm_l2() + ss.b.norm_l2();
+    let g = -(ss.c.row(0) * x.col(0));
+    (g.is_finite() && residual.norm_l2() <= 1e-9 * scale).then_some(g)
 }
 
 /// Scratch state of one piece.
@@ -214,7 +244,14 @@ impl CoupledSimulation {
             options,
             velocity_m_s,
             duty_label,
+            static_gain: static_gain(ss),
         })
+    }
+
+    /// The static pitch per unit steady hinge moment, `C_θ (−A)⁻¹ B`, rad per N·m (`None` for a
+    /// singular system): the quasi-static part of the pitch under a slowly varying moment.
+    pub fn static_pitch_per_moment(&self) -> Option<f64> {
+        self.static_gain
     }
 
     pub fn actuator(&self) -> &PneumaticActuator {
@@ -453,8 +490,17 @@ impl CoupledSimulation {
             next_switch_s: f64::NEG_INFINITY,
             valves: self.actuator.valves(0.0),
         };
-        'steps: for k in 0..n_steps {
+        // A run that reaches the pitch guard continues, unrecorded in the result, for
+        // `SHADOW_CYCLES` PWM cycles (or until a piston bottoms out or |θ| reaches 90°) so that
+        // the classifier can tell a growing oscillation from a steady push past the guard; the
+        // result ends at the stop (the state, gas and counters there).
+        let period = self.actuator.params().pwm_period_s();
+        let mut n_total = n_steps;
+        let mut at_stop: Option<(Vec<f64>, ActuatorState, RunDiagnostics, usize)> = None;
+        let mut k = 0;
+        'steps: while k < n_total {
             let (t0, t1) = (k as f64 * dt, (k + 1) as f64 * dt);
+            k += 1;
             let mut t = t0;
             let (mut mp_int, mut mf_int) = (0.0, 0.0);
             let mut pieces = 0;
@@ -475,10 +521,12 @@ impl CoupledSimulation {
                     match self.piece(&x, outputs, &mut gas, t, tau, l, guess, &window, &mut w) {
                         Ok(p) => p,
                         Err(PneumaticError::PistonBottomedOut { cylinder, .. }) => {
-                            stop = StopReason::PistonBottomedOut {
-                                time_s: t,
-                                cylinder,
-                            };
+                            if at_stop.is_none() {
+                                stop = StopReason::PistonBottomedOut {
+                                    time_s: t,
+                                    cylinder,
+                                };
+                            }
                             break 'steps;
                         }
                         Err(e) => return Err(e.into()),
@@ -500,27 +548,61 @@ impl CoupledSimulation {
             diag.steps += 1;
             let th = outputs.0;
             if !finite {
-                stop = StopReason::NonFinite { time_s: t1 };
-                break;
+                if at_stop.is_some() {
+                    break;
+                }
+                let index = x.iter().position(|v| !v.is_finite()).unwrap_or(0);
+                return Err(SimulationError::NumericalFailure {
+                    time_s: t1,
+                    index,
+                    n_states: n2,
+                    value: x[index],
+                });
             }
-            if th.abs() > self.options.pitch_limit_rad {
+            if at_stop.is_none() && th.abs() > self.options.pitch_limit_rad {
                 stop = StopReason::PitchLimit {
                     time_s: t1,
                     pitch_deg: th.to_degrees(),
                 };
+                at_stop = Some((x.clone(), gas, diag, hist.len()));
+                let extra = (SHADOW_CYCLES * period / dt).ceil() as usize;
+                n_total = k + extra;
+                hist.reserve(extra);
+            }
+            if at_stop.is_some() && th.abs() > std::f64::consts::FRAC_PI_2 {
                 break;
             }
             match self.record(&mut hist, t1, &x, outputs, &gas, (mp_int / dt, mf_int / dt)) {
                 Ok(()) => {}
                 Err(PneumaticError::PistonBottomedOut { cylinder, .. }) => {
-                    stop = StopReason::PistonBottomedOut {
-                        time_s: t1,
-                        cylinder,
-                    };
+                    if at_stop.is_none() {
+                        stop = StopReason::PistonBottomedOut {
+                            time_s: t1,
+                            cylinder,
+                        };
+                    }
                     break;
                 }
                 Err(e) => return Err(e.into()),
             }
+        }
+        let guard = stop.guard().map(|guard| GuardStop {
+            guard,
+            quasi_static: self.static_gain.and_then(|g| {
+                let m = hist.hinge_moment_nm.last()?;
+                Some((g * m).to_degrees())
+            }),
+        });
+        let class = classify(
+            &hist.time_s,
+            &hist.fin_pitch_deg,
+            period,
+            guard,
+            &self.options.classifier,
+        );
+        if let Some((xs, gs, ds, len)) = at_stop {
+            hist.truncate(len);
+            (x, gas, diag) = (xs, gs, ds);
         }
         diag.discretizations_computed = self.stepper.cache_misses();
         for i in 0..2 {
@@ -528,14 +610,6 @@ impl CoupledSimulation {
                 - ((gas.filled_kg[i] - gas0.filled_kg[i]) - (gas.vented_kg[i] - gas0.vented_kg[i]));
             diag.mass_filled_kg[i] = gas.filled_kg[i] - gas0.filled_kg[i];
         }
-        let period = self.actuator.params().pwm_period_s();
-        let class = classify(
-            &hist.time_s,
-            &hist.fin_pitch_deg,
-            period,
-            stop.diverged(),
-            &self.options.classifier,
-        );
         let summary = summarize(
             &hist,
             class,

@@ -46,6 +46,41 @@ impl TimeHistory {
         self.time_s.is_empty()
     }
 
+    /// Every column, mutably.
+    fn columns_mut(&mut self) -> impl Iterator<Item = &mut Vec<f64>> {
+        let Self {
+            time_s,
+            fin_pitch_deg,
+            pitch_rate_deg_s,
+            pressure_pa,
+            p_over_v_pa_m3,
+            hinge_moment_nm,
+            friction_moment_nm,
+            modal,
+        } = self;
+        [
+            time_s,
+            fin_pitch_deg,
+            pitch_rate_deg_s,
+            hinge_moment_nm,
+            friction_moment_nm,
+        ]
+        .into_iter()
+        .chain(pressure_pa.iter_mut())
+        .chain(p_over_v_pa_m3.iter_mut())
+        .chain(modal.iter_mut())
+    }
+
+    /// Room for `additional` more samples in every column.
+    pub fn reserve(&mut self, additional: usize) {
+        self.columns_mut().for_each(|c| c.reserve(additional));
+    }
+
+    /// Keep the first `len` samples.
+    pub fn truncate(&mut self, len: usize) {
+        self.columns_mut().for_each(|c| c.truncate(len));
+    }
+
     /// The table written as `time_history.csv`.
     pub fn table(&self) -> Table {
         let mut cols: Vec<String> = [

@@ -8,7 +8,8 @@
 //! * [`command`] — the DC step at `t = 0` (either cylinder) or duty schedules.
 //! * [`coupled`] — the predictor–corrector coupling, implicit friction, divergence guard.
 //! * [`history`] — the recorded time history and its CSV table.
-//! * [`classify`] — converging / beating / diverging from the envelope of `θ(t) − θ(t − T_p)`.
+//! * [`classify`] — converging / beating / diverging / static limit / stroke limit from the
+//!   envelope of `θ(t) − θ(t − T_p)`.
 //! * [`summary`] — the last PWM cycle's saw tooth, pressures and `P/V`.
 //!
 //! A `[structure.modal]` with tabulated `Q(ik)` runs the same way on its Roger lag-state state
@@ -27,7 +28,7 @@ pub mod history;
 pub mod stepper;
 pub mod summary;
 
-pub use classify::{Classification, ClassifierOptions, Response, classify};
+pub use classify::{Classification, ClassifierOptions, Guard, GuardStop, Response, classify};
 pub use command::{DutyCommand, actuator_for};
 pub use coupled::{
     CoupledSimulation, RunDiagnostics, SimulationOptions, SimulationResult, StopReason,
@@ -85,6 +86,17 @@ pub enum SimulationError {
         frequency_hz: f64,
         fraction: f64,
         limit_s: f64,
+    },
+    #[error(
+        "numerical failure at t = {time_s} s: state entry {index} of {n_states} is {value} \
+         (not a response of the fin: the computation broke down; check the model's actuator and \
+         structural values and the time step)"
+    )]
+    NumericalFailure {
+        time_s: f64,
+        index: usize,
+        n_states: usize,
+        value: f64,
     },
     #[error("duty cycle {dc_percent} % is outside -100 to 100 %")]
     InvalidDutyCycle { dc_percent: f64 },
