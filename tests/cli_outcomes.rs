@@ -113,3 +113,76 @@ fn simulate_reports_the_outcome_of_a_stopped_run() {
         assert!(t < 2.0, "the history ends at the stop: {t}");
     }
 }
+
+#[test]
+fn floquet_finds_the_orbit_at_dc_100_and_reports_the_flutter_frequency() {
+    // Reference: the damping criterion on the same runs (its frequency from the full-rate pitch
+    // difference) and the paper's criterion (1 m/s steps). DC 100 % is a constant fill, its
+    // orbit an equilibrium; DC 99.999 % nearly so. Measured: Floquet 548.574 m/s at 152.436 Hz,
+    // damping 548.574 m/s at 152.437 Hz, paper 548 m/s; at DC 40 %, 540.92 m/s at 148.38 Hz
+    // against damping's 148.34 Hz.
+    let fin = example("clamped_fin.toml");
+    let args = |criterion| {
+        rows(&[
+            "boundary",
+            &fin,
+            "--dc",
+            "100,99.999,40",
+            "--criterion",
+            criterion,
+            "--velocity-start",
+            "500",
+            "--json",
+        ])
+    };
+    let (floquet, damping) = (args("floquet"), args("damping"));
+    for (f, d) in floquet.iter().zip(&damping) {
+        let (uf, ud) = (
+            f["flutter_velocity_m_s"]
+                .as_f64()
+                .expect("a Floquet boundary"),
+            d["flutter_velocity_m_s"]
+                .as_f64()
+                .expect("a damping boundary"),
+        );
+        assert!((uf - ud).abs() <= 0.15, "{f} vs {d}");
+        let (ff, fd) = (
+            f["frequency_hz"].as_f64().expect("a Floquet frequency"),
+            d["frequency_hz"].as_f64().expect("a damping frequency"),
+        );
+        assert!((ff - fd).abs() < 0.5, "{ff} vs {fd}");
+        assert!((140.0..160.0).contains(&ff), "{f}");
+    }
+}
+
+#[test]
+fn floquet_finds_the_orbit_of_a_slow_actuator() {
+    // A cylinder ten times the reference (10 cm³): the gas still fills at the end of the 2 s
+    // run; the orbit search warms up until a cycle changes the gas by < 1e-4. Reference: the
+    // paper's criterion on the same model (577 m/s; Floquet measured 574.28 m/s).
+    let soft = edited_example(
+        "outcomes_soft",
+        "cylinder_volume_m3 = 1.0e-6",
+        "cylinder_volume_m3 = 1.0e-5",
+    );
+    let args = |criterion| {
+        rows(&[
+            "boundary",
+            &soft,
+            "--dc",
+            "40",
+            "--criterion",
+            criterion,
+            "--velocity-start",
+            "540",
+            "--json",
+        ])
+    };
+    let uf = args("floquet")[0]["flutter_velocity_m_s"]
+        .as_f64()
+        .expect("Floquet");
+    let up = args("paper")[0]["flutter_velocity_m_s"]
+        .as_f64()
+        .expect("paper");
+    assert!((uf - up).abs() / up < 0.01, "{uf} vs {up}");
+}

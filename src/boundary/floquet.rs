@@ -17,6 +17,9 @@
 use serde::Serialize;
 
 use super::bisect::{Sample, bracket_and_bisect};
+use super::frequency::dominant_frequency_hz;
+use crate::pneumatic::ActuatorState;
+use crate::simulate::classify::sample_at;
 use crate::simulate::{DutyCommand, Response, SimulationError, SimulationOptions, setup};
 use crate::stability::floquet::{
     Departure, FloquetError, Multiplier, ShootingOptions, find_periodic_orbit, floquet_report,
@@ -59,6 +62,13 @@ pub enum FloquetCriterionError {
     },
 }
 
+/// The relative change of the gas masses over one cycle below which the run's end state is a
+/// start for Newton shooting.
+const SETTLED_GAS: f64 = 1e-4;
+
+/// The longest warm-up run, simulated seconds (see [`floquet_at`]).
+const WARM_UP_S: f64 = 60.0;
+
 /// Settings of the Floquet analysis.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FloquetOptions {
@@ -97,6 +107,11 @@ pub struct FloquetPoint {
     pub map_evaluations: usize,
     /// The four largest multipliers.
     pub multipliers: Vec<Multiplier>,
+    /// The orbit's structural state `{ξ, ξ'}` at a cycle start, and its gas state.
+    #[serde(skip)]
+    pub orbit_state: Vec<f64>,
+    #[serde(skip)]
+    pub orbit_gas: ActuatorState,
 }
 
 /// Floquet multipliers of the periodic orbit at velocity `u`, duty cycle `dc` (signed fraction).
@@ -129,17 +144,47 @@ pub fn floquet_at(
     let mut base = simulation.clone();
     base.duration_s = cycles * period;
     let mut sim = setup(sys, u, &DutyCommand::Step(dc), base)?;
-    let first = sim.clone().run()?;
-    if first.stop.stopped() {
-        return Err(match first.summary.response {
-            resp @ (Response::StaticLimit | Response::StrokeLimit | Response::Undetermined) => {
-                FloquetCriterionError::Limit {
-                    velocity_m_s: u,
-                    outcome: resp,
-                }
+    let stopped = |r: &crate::simulate::SimulationResult| match r.summary.response {
+        resp @ (Response::StaticLimit | Response::StrokeLimit | Response::Undetermined) => {
+            FloquetCriterionError::Limit {
+                velocity_m_s: u,
+                outcome: resp,
             }
-            _ => FloquetCriterionError::Diverged { velocity_m_s: u },
-        });
+        }
+        _ => FloquetCriterionError::Diverged { velocity_m_s: u },
+    };
+    let mut first = sim.clone().run()?;
+    if first.stop.stopped() {
+        return Err(stopped(&first));
+    }
+    // A slow actuator (a large cylinder, small orifices) may still be filling at the end of the
+    // model's run: Newton from there meets the gas's strong nonlinearity (choked flow) far from
+    // the orbit. The run goes on, a model duration at a time, until one cycle changes the gas
+    // masses by less than `SETTLED_GAS` of themselves (or `WARM_UP_S` of simulated time).
+    let mut warmed = cycles * period;
+    loop {
+        let mut probe = sim.clone();
+        probe.restart_from(first.final_state.clone(), first.final_gas, period)?;
+        let next = probe.run()?;
+        let change = (0..2)
+            .map(|i| {
+                let (a, b) = (
+                    first.final_gas.gas_mass_kg[i],
+                    next.final_gas.gas_mass_kg[i],
+                );
+                (b - a).abs() / a.abs().max(f64::MIN_POSITIVE)
+            })
+            .fold(0.0, f64::max);
+        if next.stop.stopped() || change <= SETTLED_GAS || warmed >= WARM_UP_S {
+            break;
+        }
+        let mut more = sim.clone();
+        more.restart_from(first.final_state.clone(), first.final_gas, cycles * period)?;
+        first = more.run()?;
+        if first.stop.stopped() {
+            return Err(stopped(&first));
+        }
+        warmed += cycles * period;
     }
     let n2 = first.final_state.len();
     let template = first.final_gas;
@@ -148,10 +193,10 @@ pub fn floquet_at(
     let block_max = |r: std::ops::Range<usize>| z0[r].iter().fold(0.0f64, |m, v| m.max(v.abs()));
     // Displacements ξ (and aerodynamic lag states, in the units of ξ) then rates ξ'.
     let n = sys.modal().n_modes();
-    let (dmax, vmax) = (
-        block_max(0..n).max(block_max(2 * n..n2)),
-        block_max(n..2 * n),
-    );
+    // Rates scale at least as the displacements at the PWM frequency: an orbit that is an
+    // equilibrium (DC 100 %, a constant fill) has rates of round-off size, which are no scale.
+    let dmax = block_max(0..n).max(block_max(2 * n..n2));
+    let vmax = block_max(n..2 * n).max(std::f64::consts::TAU / period * dmax);
     let scales: Vec<f64> = z0
         .iter()
         .enumerate()
@@ -194,9 +239,23 @@ pub fn floquet_at(
     });
     let (m, orbit) = match found {
         Ok(v) => v,
-        // An iterate near the orbit that leaves the divergence guard within one cycle: the
-        // orbit repels (or the saw tooth touches the guard) — unstable for the search.
-        Err(_) if left_guard => return Err(FloquetCriterionError::Diverged { velocity_m_s: u }),
+        // An iterate that left the divergence guard within one cycle: the orbit may repel, or a
+        // Newton trial point (not a trajectory) may have strayed. The physical run decides: on
+        // from the warm-up's end for two more model durations; diverging there is unstable for
+        // the search, anything else leaves the orbit not found (an error, not flutter).
+        Err(e) if left_guard => {
+            let mut on = sim.clone();
+            on.restart_from(
+                first.final_state.clone(),
+                first.final_gas,
+                2.0 * cycles * period,
+            )?;
+            let r = on.run()?;
+            if r.stop.stopped() && r.summary.response.is_flutter() {
+                return Err(FloquetCriterionError::Diverged { velocity_m_s: u });
+            }
+            return Err(e.into());
+        }
         Err(e) => return Err(e.into()),
     };
     let report = floquet_report(m.as_ref(), period)?;
@@ -209,7 +268,76 @@ pub fn floquet_at(
         orbit_residual: orbit.residual,
         map_evaluations: evaluations,
         multipliers: report.multipliers.into_iter().take(4).collect(),
+        orbit_state: orbit.x[..n2].to_vec(),
+        orbit_gas: {
+            let mut g = template;
+            g.gas_mass_kg = [orbit.x[n2], orbit.x[n2 + 1]];
+            g
+        },
     })
+}
+
+/// PWM cycles of the perturbation runs behind [`flutter_frequency_hz`].
+const FREQUENCY_CYCLES: f64 = 16.0;
+
+/// The flutter frequency at an analysed point, Hz. The dominant multiplier's angle gives it
+/// only modulo `f_p` ([`FloquetPoint::folded_frequency_hz`], `f = k f_p ± f_folded`); the PWM
+/// harmonic `k` it rides on comes from two runs from the orbit a tiny perturbation apart
+/// (relative 1e-6 on every modal displacement): their pitch difference is the perturbation
+/// dynamics, dominated near the boundary by the critical multiplier, and its dominant
+/// frequency picks the nearest `k f_p ± f_folded`, which is returned (exact, from the
+/// multiplier). `None` when the difference has no dominant frequency.
+pub fn flutter_frequency_hz(
+    sys: &AeroelasticSystem,
+    dc: f64,
+    point: &FloquetPoint,
+    simulation: &SimulationOptions,
+) -> Result<Option<f64>, FloquetCriterionError> {
+    let f_p = sys.model.actuator.map_or(f64::NAN, |a| a.pwm_frequency_hz);
+    let duration = FREQUENCY_CYCLES / f_p;
+    let run = |x0: Vec<f64>| -> Result<crate::simulate::SimulationResult, FloquetCriterionError> {
+        let mut sim = setup(
+            sys,
+            point.velocity_m_s,
+            &DutyCommand::Step(dc),
+            simulation.clone(),
+        )?;
+        sim.restart_from(x0, point.orbit_gas, duration)?;
+        Ok(sim.run()?)
+    };
+    let x0 = point.orbit_state.clone();
+    let n = sys.modal().n_modes();
+    let dmax = x0[..n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut xb = x0.clone();
+    for v in &mut xb[..n] {
+        *v += 1e-6 * v.abs().max(1e-3 * dmax).max(f64::MIN_POSITIVE);
+    }
+    let (a, b) = (run(x0)?, run(xb)?);
+    let (ha, hb) = (&a.history, &b.history);
+    let len = ha.len().min(hb.len());
+    let diff: Vec<f64> = (0..len)
+        .map(|k| sample_at(&hb.time_s, &hb.fin_pitch_deg, ha.time_s[k]) - ha.fin_pitch_deg[k])
+        .collect();
+    let f_hi = (0.25 / simulation.time_step_s).min(1000.0);
+    let Some(measured) = dominant_frequency_hz(&ha.time_s[..len], &diff, 0.0, f_hi) else {
+        return Ok(None);
+    };
+    Ok(Some(nearest_harmonic(
+        measured,
+        point.folded_frequency_hz,
+        f_p,
+    )))
+}
+
+/// The frequency `k f_p ± folded` (k ≥ 0, non-negative) nearest `measured`.
+fn nearest_harmonic(measured: f64, folded: f64, f_p: f64) -> f64 {
+    let k = (measured / f_p).floor();
+    [k - 1.0, k, k + 1.0]
+        .into_iter()
+        .flat_map(|k| [k * f_p + folded, k * f_p - folded])
+        .filter(|f| *f >= 0.0)
+        .min_by(|x, y| (x - measured).abs().total_cmp(&(y - measured).abs()))
+        .unwrap_or(folded)
 }
 
 /// The Floquet boundary at one duty cycle.
@@ -232,6 +360,9 @@ pub struct FloquetBoundary {
     pub departure: Option<Departure>,
     /// Folded frequency of the dominant multiplier at the boundary, Hz.
     pub folded_frequency_hz: Option<f64>,
+    /// The flutter frequency at the boundary, Hz: the folded one on its PWM harmonic
+    /// ([`flutter_frequency_hz`] at the lowest unstable velocity analysed).
+    pub frequency_hz: Option<f64>,
     pub evaluations: Vec<FloquetPoint>,
 }
 
@@ -279,11 +410,21 @@ pub fn floquet_boundary(
         });
     }
     // The departure is read at the lowest unstable velocity analysed (the bracket's unstable end
-    // when its orbit was found, else the next one up that was).
+    // when its orbit was found, else the next one up that was, else the stable end).
     let unstable = evals
         .iter()
         .filter(|e| e.exponent_per_s >= 0.0)
         .min_by(|a, b| a.velocity_m_s.total_cmp(&b.velocity_m_s));
+    // Where the unstable end diverged before an orbit (the saw tooth near the guard), the stable
+    // end of the bracket carries the critical multiplier (just inside the unit circle).
+    let unstable = unstable.or_else(|| {
+        let (a, _) = c.bracket_m_s?;
+        evals.iter().rev().find(|e| e.velocity_m_s == a)
+    });
+    let frequency_hz = match (unstable, c.velocity_m_s) {
+        (Some(point), Some(_)) => flutter_frequency_hz(sys, dc, point, &p.simulation)?,
+        _ => None,
+    };
     Ok(FloquetBoundary {
         dc_percent: super::percent(dc),
         flutter_velocity_m_s: c.velocity_m_s,
@@ -294,6 +435,30 @@ pub fn floquet_boundary(
         limit_outcome: c.limit_outcome,
         departure: unstable.map(|p| p.departure),
         folded_frequency_hz: unstable.map(|p| p.folded_frequency_hz),
+        frequency_hz,
         evaluations: evals,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::nearest_harmonic;
+
+    #[test]
+    fn the_folded_frequency_is_put_on_the_nearest_pwm_harmonic() {
+        // Known answers: at f_p = 25 Hz a 148.4 Hz flutter folds to |148.4 − 150| = 1.6 Hz
+        // (k = 6, minus); a 143.8 Hz one to 6.2 Hz (k = 6, minus); 137 Hz to 12 Hz (k = 5,
+        // plus); a period doubling (folded 12.5) at 162.5 Hz.
+        let cases = [
+            (148.2, 1.6, 148.4),
+            (144.1, 6.2, 143.8),
+            (136.5, 12.0, 137.0),
+            (160.0, 12.5, 162.5),
+        ];
+        for (measured, folded, expected) in cases {
+            let f = nearest_harmonic(measured, folded, 25.0);
+            assert!((f - expected).abs() < 1e-9, "{measured}, {folded}: {f}");
+        }
+        assert_eq!(nearest_harmonic(1.0, 1.2, 25.0), 1.2);
+    }
 }

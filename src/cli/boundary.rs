@@ -174,7 +174,7 @@ impl From<&FloquetBoundary> for Row {
             dc_percent: b.dc_percent,
             friction: false,
             flutter_velocity_m_s: b.flutter_velocity_m_s,
-            frequency_hz: None,
+            frequency_hz: b.frequency_hz,
             response_at_boundary: None,
             last_stable_m_s: b.bracket_m_s.map(|(a, _)| a),
             at_sweep_start: b.at_sweep_start,
@@ -243,15 +243,21 @@ pub(crate) fn row_note(r: &Row) -> String {
     }
     if r.at_sweep_start {
         let u = r.unstable_from_m_s.unwrap_or(f64::NAN);
-        if r.limit_up_to_m_s.is_some() {
-            note.push_str(&format!(
+        note.push_str(&match r.limit.as_deref() {
+            Some("undetermined") => format!(
+                "  (unstable from {u:.1} m/s; the runs below were undetermined, their transient outlasting the run: lengthen --duration; no boundary)"
+            ),
+            Some(_) => format!(
                 "  (unstable from {u:.1} m/s, the first velocity above the limit: flutter sets in where the fin cannot be trimmed; no boundary)"
-            ));
-        } else {
-            note.push_str(&format!(
+            ),
+            None => format!(
                 "  (unstable from {u:.1} m/s, the first velocity analysed: the boundary lies below it; lower --velocity-start)"
-            ));
-        }
+            ),
+        });
+    } else if r.limit.as_deref() == Some("undetermined") {
+        note.push_str(
+            "  (undetermined runs: their transient outlasts the run; lengthen --duration)",
+        );
     }
     note
 }
@@ -348,11 +354,25 @@ fn collect_rows<T>(
     }
 }
 
+/// An error and its causes on one line, a cause left out where the message before it already
+/// quotes it (the error enums wrap their sources as `"context: {source}"`).
+pub(crate) fn error_text(e: &anyhow::Error) -> String {
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1) {
+        let c = cause.to_string();
+        if !text.contains(&c) {
+            text.push_str(": ");
+            text.push_str(&c);
+        }
+    }
+    text
+}
+
 /// A duty cycle whose search failed: kept in the table (no velocity) with the reason, so one
 /// degenerate point does not lose the rest of the sweep.
 fn failed_row(dc_percent: f64, friction: bool, e: &anyhow::Error, quiet: bool) -> Row {
     if !quiet {
-        eprintln!("warning: DC {dc_percent} %: {e:#}");
+        eprintln!("warning: DC {dc_percent} %: {}", error_text(e));
     }
     Row {
         dc_percent,
@@ -368,7 +388,7 @@ fn failed_row(dc_percent: f64, friction: bool, e: &anyhow::Error, quiet: bool) -
         simulations: 0,
         departure: None,
         folded_frequency_hz: None,
-        error: Some(format!("{e:#}")),
+        error: Some(error_text(e)),
     }
 }
 

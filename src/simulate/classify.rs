@@ -9,6 +9,9 @@
 //! `e_j = max |r|` of each complete PWM cycle `j` is fitted by `ln e_j = a + b j` (least squares):
 //! the growth per cycle is `ρ = e^b`.
 //!
+//! * **undetermined** — the window's residual is a drift, not an oscillation (its mean more
+//!   than half its peak, and not growing): the mean pitch still creeps (a slow actuator still
+//!   filling); the transient outlasts the run, which must be longer;
 //! * **beating** — the envelope is modulated: an interior cycle's envelope exceeds both ends
 //!   (or falls below both) by more than [`ClassifierOptions::modulation`], or `|b| ≤`
 //!   [`ClassifierOptions::growth_tolerance`] (a sustained oscillation). The default tolerance,
@@ -287,7 +290,13 @@ pub fn classify(
         }
         Response::Converging
     } else if modulated || b.abs() <= opts.growth_tolerance {
-        Response::Beating
+        if drifting(time_s, &r, start) && b <= opts.growth_tolerance {
+            // A residual of one sign is a mean still creeping (a slow actuator still filling),
+            // not an oscillation: the transient outlasts the run.
+            Response::Undetermined
+        } else {
+            Response::Beating
+        }
     } else if b < 0.0 {
         Response::Converging
     } else {
@@ -297,6 +306,19 @@ pub fn classify(
         out.settling_time_s = None;
     }
     out
+}
+
+/// Whether the residual over `[start, end]` is a drift rather than an oscillation: its mean
+/// more than half its largest magnitude (an oscillation's residual has a mean near zero).
+fn drifting(time_s: &[f64], r: &[f64], start: f64) -> bool {
+    let from = time_s.partition_point(|&t| t < start);
+    let w = &r[from.min(r.len())..];
+    if w.is_empty() {
+        return false;
+    }
+    let mean = w.iter().sum::<f64>() / w.len() as f64;
+    let peak = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    mean.abs() > 0.5 * peak
 }
 
 /// The class of a run a guard stopped (see the module doc).
@@ -590,6 +612,30 @@ mod tests {
         let (t, x) = signal(saw, 0.1);
         let c = classify(&t, &x, TP, None, &ClassifierOptions::default());
         assert_eq!(c.response, Response::Undetermined);
+    }
+
+    #[test]
+    fn a_mean_still_creeping_is_undetermined_not_beating() {
+        // Reference: a slow actuator (100 times the reference cylinder) still filling at 2 s:
+        // the mean pitch creeps as 0.5 (1 − e^{−t/20 s}) deg under the saw tooth. Its residual
+        // is a near-constant drift (×0.998 per cycle, "sustained" by the envelope alone), not an
+        // oscillation: undetermined. The same drift with a 140 Hz ripple 10 times larger is
+        // beating.
+        let w = std::f64::consts::TAU;
+        let creep = |a: f64| {
+            move |t: f64| 0.5 * (1.0 - (-t / 20.0).exp()) + 0.1 * saw(t) + a * (w * 140.0 * t).sin()
+        };
+        let opts = ClassifierOptions::default();
+        let (t, x) = signal(creep(0.0), 2.0);
+        assert_eq!(
+            classify(&t, &x, TP, None, &opts).response,
+            Response::Undetermined
+        );
+        let (t, x) = signal(creep(5e-3), 2.0);
+        assert_eq!(
+            classify(&t, &x, TP, None, &opts).response,
+            Response::Beating
+        );
     }
 
     /// `x` up to the first sample above `limit` (that sample excluded, as the simulation
