@@ -4,6 +4,7 @@ mod cli;
 
 fn main() -> std::process::ExitCode {
     restore_default_sigpipe();
+    pneuflutter::linalg::sequential_kernels();
     match cli::run() {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {

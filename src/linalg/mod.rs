@@ -9,6 +9,18 @@
 pub mod expm;
 pub mod zoh;
 
+/// Makes faer's dense kernels (products, factorizations, eigenvalues) run on the calling thread.
+///
+/// pneuflutter runs in parallel over independent tasks (velocities, duty cycles, branches, by
+/// rayon); a faer kernel split across threads adds its partial sums in an order that depends on
+/// the thread count, so the same model would give answers differing at round-off (1e-11 …
+/// 1e-9) from one machine to the next. With sequential kernels every output is bit-identical
+/// for any thread count (`tests/threads.rs`). Call once at start-up, before any analysis: the
+/// binary does, and so must any other front end of the library.
+pub fn sequential_kernels() {
+    faer::set_global_parallelism(faer::Par::Seq);
+}
+
 /// Errors of the dense linear-algebra helpers.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LinalgError {
