@@ -82,10 +82,14 @@ pub struct Args {
     /// and summary.json here.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Reuse the finished rows of an interrupted sweep (`--out DIR/boundary.partial.csv`), when
+    /// it was written for the same model file and options (checked by a hash).
+    #[arg(long, requires = "out")]
+    pub resume: bool,
 }
 
 /// One row of the output (`boundary` array of the JSON, a line of boundary.csv).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct Row {
     pub dc_percent: f64,
     pub friction: bool,
@@ -203,35 +207,69 @@ struct Summary<'a> {
     boundary: &'a [Row],
 }
 
-const HEADER: &str = "dc_percent,friction,flutter_velocity_m_s,frequency_hz,response_at_boundary,last_stable_m_s,at_sweep_start,unstable_from_m_s,limit_up_to_m_s,limit,simulations,departure,folded_frequency_hz,error\n";
+/// The CSV header: the row's field names.
+fn header() -> String {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let _ = w.serialize(failed_row(0.0, false, &anyhow::anyhow!(""), true));
+    let text = String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default();
+    text.lines()
+        .next()
+        .map_or(String::new(), |l| format!("{l}\n"))
+}
+
+/// One CSV line of a row (numbers in their shortest exact form, text quoted as needed).
+fn csv_line(r: &Row) -> String {
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    let _ = w.serialize(r);
+    String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
+}
 
 fn opt(v: Option<f64>) -> String {
     v.map_or(String::new(), |v| format!("{v:.6}"))
 }
 
-fn csv_line(r: &Row) -> String {
-    // The error is free text: quoted, its quotes doubled (RFC 4180).
-    let error = r
-        .error
-        .as_deref()
-        .map_or(String::new(), |e| format!("\"{}\"", e.replace('"', "\"\"")));
-    format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-        r.dc_percent,
-        r.friction,
-        opt(r.flutter_velocity_m_s),
-        opt(r.frequency_hz),
-        r.response_at_boundary.as_deref().unwrap_or(""),
-        opt(r.last_stable_m_s),
-        r.at_sweep_start,
-        opt(r.unstable_from_m_s),
-        opt(r.limit_up_to_m_s),
-        r.limit.as_deref().unwrap_or(""),
-        r.simulations,
-        r.departure.as_deref().unwrap_or(""),
-        opt(r.folded_frequency_hz),
-        error
-    )
+/// FNV-1a (64 bit) of a byte string: the key that ties a partial sweep to its model and options.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// The first line of `boundary.partial.csv`.
+fn partial_key_line(key: u64) -> String {
+    format!("# pneuflutter boundary.partial key={key:016x}\n")
+}
+
+/// The finished rows of `path` (without an error), when its key is `key`.
+fn resumable_rows(path: &Path, key: u64) -> Result<Vec<Row>> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("--resume: cannot read {}", path.display()))?;
+    let first = text.lines().next().unwrap_or("");
+    if first.trim_end() != partial_key_line(key).trim_end() {
+        anyhow::bail!(
+            "--resume: {} was written for another model file or other options (its first line is not `{}`); remove it, or run without --resume",
+            path.display(),
+            partial_key_line(key).trim_end()
+        );
+    }
+    let mut reader = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
+    let records: Vec<csv::Result<Row>> = reader.deserialize::<Row>().collect();
+    let last = records.len().saturating_sub(1);
+    let mut rows = Vec::new();
+    for (i, r) in records.into_iter().enumerate() {
+        match r {
+            Ok(row) if row.error.is_none() => rows.push(row),
+            Ok(_) => {}
+            // The last line may be cut by the interrupt: that duty cycle is computed again.
+            Err(_) if i == last => {}
+            Err(e) => anyhow::bail!("--resume: {} row {}: {e}", path.display(), i + 1),
+        }
+    }
+    Ok(rows)
 }
 
 /// What a row says besides its velocity, for the text output: where the search met a limit,
@@ -445,19 +483,68 @@ pub fn run(a: Args) -> Result<()> {
     let sys = AeroelasticSystem::build(&model, Some(0.0))
         .with_context(|| format!("{}: cannot build the aeroelastic system", a.model.display()))?;
 
+    // The partial stream's key: the model file's bytes and every option that shapes a row.
+    let key = {
+        let mut bytes = std::fs::read(&a.model)
+            .with_context(|| format!("cannot read {}", a.model.display()))?;
+        let options = format!(
+            "{:?}",
+            (
+                a.criterion,
+                &cases,
+                start,
+                max,
+                coarse,
+                fine,
+                a.tolerance,
+                duration,
+                dt,
+                env!("CARGO_PKG_VERSION")
+            )
+        );
+        bytes.extend_from_slice(options.as_bytes());
+        fnv1a(&bytes)
+    };
+    let mut resumed: Vec<Row> = Vec::new();
     let stream = match &a.out {
         Some(dir) => {
             std::fs::create_dir_all(dir)
                 .with_context(|| format!("cannot create {}", dir.display()))?;
             let path = dir.join("boundary.partial.csv");
-            let mut f = std::fs::File::create(&path)
-                .with_context(|| format!("cannot create {}", path.display()))?;
-            f.write_all(HEADER.as_bytes())?;
+            if a.resume && path.exists() {
+                resumed = resumable_rows(&path, key)?;
+                if !a.json {
+                    eprintln!(
+                        "resuming: {} finished rows from {}",
+                        resumed.len(),
+                        path.display()
+                    );
+                }
+            } else if a.resume && !a.json {
+                eprintln!("--resume: no {} yet; computing every row", path.display());
+            }
+            let mut f = if a.resume && path.exists() {
+                std::fs::OpenOptions::new().append(true).open(&path)
+            } else {
+                std::fs::File::create(&path)
+            }
+            .with_context(|| format!("cannot open {}", path.display()))?;
+            if resumed.is_empty() {
+                // A fresh stream (an existing one with no finished rows is started over).
+                f = std::fs::File::create(&path)
+                    .with_context(|| format!("cannot create {}", path.display()))?;
+                f.write_all(partial_key_line(key).as_bytes())?;
+                f.write_all(header().as_bytes())?;
+            }
             Some(Mutex::new(f))
         }
         None => None,
     };
-    let bar = progress(dcs.len() * cases.len(), a.json, "duty cycles");
+    let bar = progress(
+        dcs.len() * cases.len() - resumed.len().min(dcs.len() * cases.len()),
+        a.json,
+        "duty cycles",
+    );
     bar.set_message("paper-criterion boundary");
     let clock = std::time::Instant::now();
     let mut rows: Vec<Row> = Vec::new();
@@ -469,6 +556,15 @@ pub fn run(a: Args) -> Result<()> {
             friction,
             ..options_for_model(&model)
         };
+        // Duty cycles of this case finished in the resumed stream are not computed again.
+        let done = |d: f64| {
+            resumed
+                .iter()
+                .find(|r| r.friction == friction && r.dc_percent == d)
+                .cloned()
+        };
+        let todo: Vec<f64> = dcs.iter().copied().filter(|&d| done(d).is_none()).collect();
+        let mut computed: Vec<Row> = Vec::new();
         match a.criterion {
             Criterion::Paper => {
                 let protocol = PaperProtocol {
@@ -478,20 +574,35 @@ pub fn run(a: Args) -> Result<()> {
                     fine_step_m_s: fine,
                     simulation,
                 };
-                let all = paper_boundaries(&sys, &dcs, &protocol, stream.as_ref(), &bar)?;
-                for b in &all {
-                    rows.push(b.into());
-                    for r in &b.runs {
-                        details.push_str(&format!(
-                            "{},{},{},{},{}\n",
-                            b.dc_percent,
-                            b.friction,
-                            r.velocity_m_s,
-                            r.response.name(),
-                            opt(r.envelope_growth_per_cycle)
-                        ));
-                    }
-                }
+                let all = boundaries(
+                    &todo,
+                    |dc| paper_boundary(&sys, dc, &protocol),
+                    stream.as_ref(),
+                    &bar,
+                );
+                collect_rows(
+                    &all,
+                    &todo,
+                    friction,
+                    a.json,
+                    &mut computed,
+                    &mut details,
+                    |b| {
+                        b.runs
+                            .iter()
+                            .map(|r| {
+                                format!(
+                                    "{},{},{},{},{}\n",
+                                    b.dc_percent,
+                                    b.friction,
+                                    r.velocity_m_s,
+                                    r.response.name(),
+                                    opt(r.envelope_growth_per_cycle)
+                                )
+                            })
+                            .collect()
+                    },
+                );
             }
             Criterion::Floquet => {
                 if friction {
@@ -508,29 +619,37 @@ pub fn run(a: Args) -> Result<()> {
                     floquet: FloquetOptions::default(),
                 };
                 let all = boundaries(
-                    &dcs,
+                    &todo,
                     |dc| floquet_boundary(&sys, dc, &protocol),
                     stream.as_ref(),
                     &bar,
                 );
-                collect_rows(&all, &dcs, friction, a.json, &mut rows, &mut details, |b| {
-                    b.evaluations
-                        .iter()
-                        .map(|e| {
-                            format!(
-                                "{},{},{:.8},{:.8},{:.6},{},{:.3e},{}\n",
-                                b.dc_percent,
-                                e.velocity_m_s,
-                                e.largest_modulus,
-                                e.exponent_per_s,
-                                e.folded_frequency_hz,
-                                departure_name(e.departure),
-                                e.orbit_residual,
-                                e.map_evaluations
-                            )
-                        })
-                        .collect()
-                });
+                collect_rows(
+                    &all,
+                    &todo,
+                    friction,
+                    a.json,
+                    &mut computed,
+                    &mut details,
+                    |b| {
+                        b.evaluations
+                            .iter()
+                            .map(|e| {
+                                format!(
+                                    "{},{},{:.8},{:.8},{:.6},{},{:.3e},{}\n",
+                                    b.dc_percent,
+                                    e.velocity_m_s,
+                                    e.largest_modulus,
+                                    e.exponent_per_s,
+                                    e.folded_frequency_hz,
+                                    departure_name(e.departure),
+                                    e.orbit_residual,
+                                    e.map_evaluations
+                                )
+                            })
+                            .collect()
+                    },
+                );
             }
             Criterion::Damping => {
                 let protocol = BisectionProtocol {
@@ -542,28 +661,44 @@ pub fn run(a: Args) -> Result<()> {
                     damping: DampingOptions::default(),
                 };
                 let all = boundaries(
-                    &dcs,
+                    &todo,
                     |dc| damping_boundary(&sys, dc, &protocol),
                     stream.as_ref(),
                     &bar,
                 );
-                collect_rows(&all, &dcs, friction, a.json, &mut rows, &mut details, |b| {
-                    b.evaluations
-                        .iter()
-                        .map(|e| {
-                            format!(
-                                "{},{},{},{:.8},{:.8},{},{}\n",
-                                b.dc_percent,
-                                b.friction,
-                                e.velocity_m_s,
-                                e.multiplier_modulus,
-                                e.growth_rate_per_s,
-                                opt(e.frequency_hz),
-                                opt(e.damping_ratio)
-                            )
-                        })
-                        .collect()
-                });
+                collect_rows(
+                    &all,
+                    &todo,
+                    friction,
+                    a.json,
+                    &mut computed,
+                    &mut details,
+                    |b| {
+                        b.evaluations
+                            .iter()
+                            .map(|e| {
+                                format!(
+                                    "{},{},{},{:.8},{:.8},{},{}\n",
+                                    b.dc_percent,
+                                    b.friction,
+                                    e.velocity_m_s,
+                                    e.multiplier_modulus,
+                                    e.growth_rate_per_s,
+                                    opt(e.frequency_hz),
+                                    opt(e.damping_ratio)
+                                )
+                            })
+                            .collect()
+                    },
+                );
+            }
+        }
+        // The rows of this case in the order asked: resumed or just computed.
+        let mut fresh = computed.into_iter();
+        for &d in &dcs {
+            match done(d) {
+                Some(r) => rows.push(r),
+                None => rows.extend(fresh.next()),
             }
         }
     }
@@ -607,7 +742,7 @@ fn write_outputs(
     details: &str,
     cases: &[bool],
 ) -> Result<()> {
-    let mut text = String::from(HEADER);
+    let mut text = header();
     for r in s.boundary {
         text.push_str(&csv_line(r));
     }

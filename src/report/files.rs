@@ -36,8 +36,16 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
     }
 }
 
-/// Write `bytes` to `path` atomically (temporary sibling, then rename), creating parents.
+/// Write `bytes` to `path` atomically (temporary sibling, then rename), creating parents; the
+/// file is recorded for the directory's manifest ([`super::manifest`]).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    write_unrecorded(path, bytes)?;
+    super::manifest::written(path);
+    Ok(())
+}
+
+/// [`write_atomic`] without recording the file (the manifest itself).
+pub(crate) fn write_unrecorded(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io_err(path))?;
     }
@@ -46,12 +54,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let tmp = path.with_file_name(format!(".{name}.tmp{}", std::process::id()));
-    let mut f = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
-    f.write_all(bytes)
-        .and_then(|_| f.sync_all())
-        .map_err(io_err(&tmp))?;
-    drop(f);
-    std::fs::rename(&tmp, path).map_err(io_err(path))
+    super::manifest::temporary_started(&tmp);
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
+        f.write_all(bytes)
+            .and_then(|_| f.sync_all())
+            .map_err(io_err(&tmp))?;
+        drop(f);
+        std::fs::rename(&tmp, path).map_err(io_err(path))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    super::manifest::temporary_done(&tmp);
+    result
 }
 
 /// A table of named numeric columns (units in the names).
