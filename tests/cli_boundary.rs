@@ -138,7 +138,6 @@ fn max_p_over_v_equivalent_spring_is_conservative() {
 #[test]
 fn bad_boundary_inputs_are_named() {
     let fin = example("clamped_fin.toml");
-    assert!(failure(&["boundary", &fin, "--dc", "0"]).contains("no pulse"));
     assert!(failure(&["boundary", &fin, "--dc", "120"]).contains("0-100"));
     assert!(failure(&["boundary", &fin, "--duration", "0.1"]).contains("8 PWM periods"));
     assert!(failure(&["equivalent", &fin, "--dc", "-150"]).contains("0-100"));

@@ -186,3 +186,38 @@ fn floquet_finds_the_orbit_of_a_slow_actuator() {
         .expect("paper");
     assert!((uf - up).abs() / up < 0.01, "{uf} vs {up}");
 }
+
+#[test]
+fn dc_0_is_the_vented_equilibrium_and_lies_at_the_free_pitch_end_of_fig_5() {
+    // DC 0: no pulse, both cylinders vented at the ambient 0.36 bar: the gas spring is small,
+    // so the boundary lies just below the free-pitch linear flutter (582.07 m/s, 137.38 Hz)
+    // and above DC 5 % (572 m/s by the paper's criterion). Measured 581.46 m/s at 137.7 Hz.
+    let fin = example("clamped_fin.toml");
+    let linear = json(&["flutter", &fin, "--json"]);
+    let u_free = linear["flutter"][0]["velocity_m_s"].as_f64().unwrap();
+    for criterion in ["paper", "floquet"] {
+        let d = &rows(&[
+            "boundary",
+            &fin,
+            "--dc",
+            "0",
+            "--criterion",
+            criterion,
+            "--json",
+        ])[0];
+        assert_eq!(d["response_at_boundary"], "vented_equilibrium", "{d}");
+        let u = d["flutter_velocity_m_s"].as_f64().expect("a DC-0 boundary");
+        assert!(u < u_free && u > u_free - 5.0, "{u} vs {u_free}");
+        let f = d["frequency_hz"].as_f64().expect("frequency");
+        assert!((f - 137.4).abs() < 1.0, "{f}");
+    }
+    // With friction the fin rests in stiction: refused per row, with the reason.
+    let out = bin()
+        .args(["boundary", &fin, "--dc", "0", "--friction", "--json"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let e = v["boundary"][0]["error"].as_str().expect("an error");
+    assert!(e.contains("stiction"), "{e}");
+}

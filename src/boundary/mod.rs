@@ -8,12 +8,15 @@
 //!   one-cycle map and the multipliers of its finite-difference monodromy.
 //! * [`damping`] — the perturbation-difference criterion: two runs a tiny perturbation apart,
 //!   their strobed difference fitted by matrix pencil (Floquet multipliers from the signal).
+//! * [`equilibrium`] — DC = 0: the linear stability of the vented fin–gas equilibrium (the
+//!   eigenvalues of the coupled Jacobian, gas states included).
 //! * [`frequency`] — the dominant frequency of the non-periodic part of a response.
 //! * [`sweep`] — one boundary per duty cycle, in parallel, each result handed to a callback as
 //!   it finishes (so a caller can stream it to disk and an interrupted sweep keeps its work).
 
 pub mod bisect;
 pub mod damping;
+pub mod equilibrium;
 pub mod floquet;
 pub mod frequency;
 pub mod paper;

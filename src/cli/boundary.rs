@@ -9,6 +9,7 @@ use std::sync::Mutex;
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+use pneuflutter::boundary::equilibrium::{EquilibriumBoundary, vented_boundary};
 use pneuflutter::boundary::floquet::{
     FloquetBoundary, FloquetOptions, FloquetProtocol, floquet_boundary,
 };
@@ -42,7 +43,8 @@ pub enum Criterion {
 pub struct Args {
     /// Model file (TOML) with an [actuator] table.
     pub model: PathBuf,
-    /// Duty cycles, percent, comma-separated, ≠ 0 (default 5, 10, …, 100 as in the paper's Fig 5).
+    /// Duty cycles, percent, comma-separated (default 5, 10, …, 100 as in the paper's Fig 5); 0
+    /// (no pulse) is the linear stability of the vented fin–gas equilibrium.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub dc: Option<Vec<f64>>,
     /// Stability criterion.
@@ -156,6 +158,27 @@ impl From<&DampingBoundary> for Row {
             limit: b.limit_outcome.map(|r| r.name().to_string()),
             // Three runs per point: up to the window, then the reference and the perturbed continuation.
             simulations: 3 * b.evaluations.len(),
+            departure: None,
+            folded_frequency_hz: None,
+            error: None,
+        }
+    }
+}
+
+impl From<&EquilibriumBoundary> for Row {
+    fn from(b: &EquilibriumBoundary) -> Self {
+        Self {
+            dc_percent: 0.0,
+            friction: false,
+            flutter_velocity_m_s: b.flutter_velocity_m_s,
+            frequency_hz: b.frequency_hz,
+            response_at_boundary: Some("vented_equilibrium".into()),
+            last_stable_m_s: b.bracket_m_s.map(|(a, _)| a),
+            at_sweep_start: b.at_sweep_start,
+            unstable_from_m_s: b.unstable_from_m_s,
+            limit_up_to_m_s: None,
+            limit: None,
+            simulations: 0,
             departure: None,
             folded_frequency_hz: None,
             error: None,
@@ -455,11 +478,6 @@ pub fn run(a: Args) -> Result<()> {
         Some(list) => duty_cycles(Some(list))?,
         None => (1..=20).map(|k| 5.0 * k as f64).collect(),
     };
-    if let Some(&d) = dcs.iter().find(|d| **d == 0.0) {
-        anyhow::bail!(
-            "--dc {d}: a DC of 0 % sends no pulse, so nothing excites the fin and time marching cannot find a boundary; allowed are duty cycles ≠ 0 (the equivalent system of `equivalent --dc 0` covers it)"
-        );
-    }
     let duration = a.duration.unwrap_or(model.analysis.duration_s);
     let dt = a.dt.unwrap_or(model.analysis.time_step_s);
     let period = 1.0 / model.actuator.map_or(25.0, |s| s.pwm_frequency_hz);
@@ -563,7 +581,33 @@ pub fn run(a: Args) -> Result<()> {
                 .find(|r| r.friction == friction && r.dc_percent == d)
                 .cloned()
         };
-        let todo: Vec<f64> = dcs.iter().copied().filter(|&d| done(d).is_none()).collect();
+        // DC 0 sends no pulse: its boundary is the vented equilibrium's linear stability, the
+        // same for every criterion (src/boundary/equilibrium.rs).
+        let mut vented: Option<Row> = None;
+        if dcs.contains(&0.0) && done(0.0).is_none() {
+            let row = if friction {
+                Err(anyhow::anyhow!(
+                    "DC 0 with friction: the fin rests in stiction, whose linearization is not defined; allowed without friction (--no-friction)"
+                ))
+            } else {
+                vented_boundary(&sys, start, max, coarse, a.tolerance, &simulation)
+                    .map(|b| Row::from(&b))
+                    .context("boundary at DC 0 % (vented equilibrium)")
+            };
+            let row = row.unwrap_or_else(|e| failed_row(0.0, friction, &e, a.json));
+            if let Some(f) = &stream {
+                let mut f = f.lock().expect("stream lock");
+                let _ = f.write_all(csv_line(&row).as_bytes());
+                let _ = f.flush();
+            }
+            bar.inc(1);
+            vented = Some(row);
+        }
+        let todo: Vec<f64> = dcs
+            .iter()
+            .copied()
+            .filter(|&d| d != 0.0 && done(d).is_none())
+            .collect();
         let mut computed: Vec<Row> = Vec::new();
         match a.criterion {
             Criterion::Paper => {
@@ -698,6 +742,7 @@ pub fn run(a: Args) -> Result<()> {
         for &d in &dcs {
             match done(d) {
                 Some(r) => rows.push(r),
+                None if d == 0.0 => rows.extend(vented.clone()),
                 None => rows.extend(fresh.next()),
             }
         }
