@@ -90,6 +90,9 @@ fn exported_fin_simulates_like_the_fin_itself() {
 
 #[test]
 fn roger_fit_of_the_exported_piston_table_is_exact_and_the_lag_system_has_the_fins_roots() {
+    // The binary's modes come from sequential kernels (src/linalg/mod.rs); the fin's computed
+    // here must too, for the bit-for-bit comparison of the output rows below.
+    pneuflutter::linalg::sequential_kernels();
     let modal = export_fin("modal_sim_export_fit", 500.0);
     let m = load(&modal).expect("the exported model is valid");
     let sys = AeroelasticSystem::build(&m, Some(0.0)).expect("modal system builds");
