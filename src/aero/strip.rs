@@ -129,6 +129,25 @@ impl FrequencyDomainAero for StripTheory {
     }
 
     fn q_into(&self, k: f64, out: &mut [c64]) {
+        self.assemble_into(k, None, out);
+    }
+
+    /// Quasi-steady strips (`C = 1`): `Re Q(0)` and the slope of `Im Q`, exactly linear in k.
+    fn quasi_steady_into(&self, out: &mut [c64]) {
+        let one = Some(c64::new(1.0, 0.0));
+        let mut slope = vec![c64::new(0.0, 0.0); out.len()];
+        self.assemble_into(0.0, one, out);
+        self.assemble_into(1.0, one, &mut slope);
+        for (o, z) in out.iter_mut().zip(&slope) {
+            o.im = z.im;
+        }
+    }
+}
+
+impl StripTheory {
+    /// The strips' sum at reference reduced frequency `k`, with Theodorsen's `C(k)` of each
+    /// strip, or the given `c` for all (quasi-steady: 1).
+    fn assemble_into(&self, k: f64, c: Option<c64>, out: &mut [c64]) {
         let n = self.n;
         out.iter_mut().for_each(|v| *v = c64::new(0.0, 0.0));
         let mut qs = [c64::new(0.0, 0.0); 4];
@@ -138,7 +157,11 @@ impl FrequencyDomainAero for StripTheory {
                 span_m: st.weight_m,
                 elastic_axis_a: 0.0,
             };
-            section.q_into(k * st.semichord_m / self.reference_semichord_m, &mut qs);
+            let ks = k * st.semichord_m / self.reference_semichord_m;
+            match c {
+                Some(c) => section.q_with_c_into(ks, c, &mut qs),
+                None => section.q_into(ks, &mut qs),
+            }
             let [q_hh, q_ha, q_ah, q_aa] = qs;
             for j in 0..n {
                 let (hj, aj) = (st.heave[j], st.pitch[j]);

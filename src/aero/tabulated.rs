@@ -51,7 +51,23 @@ pub trait FrequencyDomainAero: Sync {
     fn k_max(&self) -> f64 {
         f64::INFINITY
     }
+    /// The `k → 0` limit of the p-k aerodynamics, for a non-oscillatory (real) root: writes
+    /// `Q^R(0) + i dQ^I/dk(0)` row-major into `out` (length n²), the quasi-steady stiffness and
+    /// damping. Default: `Re Q(0)` and the one-sided slope `Im Q(k_s)/k_s` at `k_s` =
+    /// [`QUASI_STEADY_K`] (exact for `Q` linear in `k`, as piston theory). Called once per
+    /// analysis (it may allocate).
+    fn quasi_steady_into(&self, out: &mut [c64]) {
+        let mut at_ks = vec![c64::new(0.0, 0.0); out.len()];
+        self.q_into(0.0, out);
+        self.q_into(QUASI_STEADY_K, &mut at_ks);
+        for (o, z) in out.iter_mut().zip(&at_ks) {
+            o.im = z.im / QUASI_STEADY_K;
+        }
+    }
 }
+
+/// Reduced frequency of the default one-sided slope of [`FrequencyDomainAero::quasi_steady_into`].
+pub const QUASI_STEADY_K: f64 = 1e-6;
 
 impl FrequencyDomainAero for super::theodorsen::TheodorsenSection {
     fn n_modes(&self) -> usize {
@@ -64,6 +80,18 @@ impl FrequencyDomainAero for super::theodorsen::TheodorsenSection {
         let mut q = [c64::new(0.0, 0.0); 4];
         super::theodorsen::TheodorsenSection::q_into(self, k, &mut q);
         out.copy_from_slice(&q);
+    }
+    /// Quasi-steady Theodorsen (`C = 1`): `Q^I` is then exactly linear in `k` (the true slope of
+    /// Theodorsen's `Q^I` at 0 is logarithmically infinite, `G(k) ~ k ln k`).
+    fn quasi_steady_into(&self, out: &mut [c64]) {
+        let one = c64::new(1.0, 0.0);
+        let (mut at0, mut at1) = ([c64::new(0.0, 0.0); 4], [c64::new(0.0, 0.0); 4]);
+        self.q_with_c_into(0.0, one, &mut at0);
+        // With C = 1, Im Q at k = 1 is the slope dQ^I/dk itself.
+        self.q_with_c_into(1.0, one, &mut at1);
+        for ((o, z0), z1) in out.iter_mut().zip(&at0).zip(&at1) {
+            *o = c64::new(z0.re, z1.im);
+        }
     }
 }
 
@@ -500,6 +528,19 @@ impl FrequencyDomainAero for TabulatedQ {
     }
     fn k_max(&self) -> f64 {
         *self.k.last().expect("a table has at least two frequencies")
+    }
+
+    /// `Re Q(0)` and the spline's slope of `Im Q` at `k = 0`,
+    /// `(y₁ − y₀)/h − h (2 y₀'' + y₁'')/6` on the first interval.
+    fn quasi_steady_into(&self, out: &mut [c64]) {
+        let nn = self.n * self.n;
+        let h = self.k[1] - self.k[0];
+        for (e, o) in out.iter_mut().enumerate().take(nn) {
+            let (y0, y1) = (self.values[e], self.values[nn + e]);
+            let (m0, m1) = (self.second[e], self.second[nn + e]);
+            let slope = (y1.im - y0.im) / h - h * (2.0 * m0.im + m1.im) / 6.0;
+            *o = c64::new(y0.re, slope);
+        }
     }
 
     fn q_into(&self, k: f64, out: &mut [c64]) {

@@ -152,9 +152,13 @@ pub struct TheodorsenSection {
 impl TheodorsenSection {
     /// `Q(ik)` in `(h, α)`, 2 × 2, written into `out` (row-major `[Q_hh, Q_hα, Q_αh, Q_αα]`).
     pub fn q_into(&self, k: f64, out: &mut [c64; 4]) {
+        self.q_with_c_into(k, theodorsen(k), out);
+    }
+
+    /// `Q(ik)` with the circulatory lag `C` given (`C = 1`: quasi-steady aerodynamics).
+    pub fn q_with_c_into(&self, k: f64, c: c64, out: &mut [c64; 4]) {
         let (b, s, a) = (self.semichord_m, self.span_m, self.elastic_axis_a);
         let pi = std::f64::consts::PI;
-        let c = theodorsen(k);
         let ik = c64::new(0.0, k);
         let k2 = c64::new(k * k, 0.0);
         let one = c64::new(1.0, 0.0);
