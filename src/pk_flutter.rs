@@ -269,6 +269,8 @@ pub fn pk_match_point(
                 })
                 .collect(),
             onsets: Vec::new(),
+            unstable_at_start: Vec::new(),
+            names: names.clone(),
         },
         names,
         pitch_stiffness_nm_per_rad: sys.pitch_stiffness_nm_per_rad,
@@ -297,6 +299,7 @@ pub fn pk_match_point(
                             velocity_m_s: uc,
                             frequency_hz: p.frequency_hz,
                             reduced_frequency: sc.k,
+                            kind: CrossingKind::Flutter,
                         });
                 }
                 match (p.unphysical_aero, destabilizing) {

@@ -20,10 +20,15 @@ use crate::aero::rfa::RfaError;
 use crate::aero::strip::StripTheory;
 use crate::aero::tabulated::{FrequencyDomainAero, TabulatedQ};
 use crate::aero::theodorsen::TheodorsenSection;
+use crate::flutter::divergence::static_instabilities;
 use crate::flutter::k_method::{KMethodOptions, k_method};
-use crate::flutter::lag_state_space::rational_flutter_onset;
-use crate::flutter::pk::{PkOptions, PkSolver, dominant_coordinate_names, pk_method};
-use crate::flutter::summary::{FlutterSummary, UnsteadyFlutterError};
+use crate::flutter::lag_state_space::lag_state_matrix;
+use crate::flutter::pk::{PkOptions, pk_method};
+use crate::flutter::summary::{FlutterOnset, FlutterSummary, UnsteadyFlutterError};
+use crate::flutter::{
+    Crossing, CrossingDirection, CrossingKind, CrossingOptions, FlutterError, RootLocus,
+    find_crossings, root_locus,
+};
 use crate::model::{AeroTheory, Model, StructureSpec, TypicalSectionSpec};
 use crate::structure::modal::{ModalModel, Mode, ModeKind};
 
@@ -124,15 +129,20 @@ pub enum SectionError {
     Flutter(#[from] UnsteadyFlutterError),
     #[error("rational-function fit: {0}")]
     Rfa(#[from] RfaError),
+    #[error("root locus of the lag-state system: {0}")]
+    Locus(#[from] FlutterError),
     #[error(
         "the Q(ik) table has several Mach numbers {0:?}: the fixed-Mach section analysis takes one; the match-point analyses (p-k, root locus) interpolate in Mach"
     )]
     SeveralMachs(Vec<f64>),
 }
 
-/// One flutter point, in the units of DESIGN.md §6.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+/// One flutter (or divergence, rigid-body instability) point, in the units of DESIGN.md §6.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SectionFlutter {
+    /// The branch: the generalized coordinate that dominates it.
+    pub mode: String,
+    pub kind: CrossingKind,
     pub velocity_m_s: f64,
     pub frequency_hz: f64,
     pub dynamic_pressure_pa: f64,
@@ -151,9 +161,17 @@ pub struct SectionFlutter {
 #[derive(Debug, Clone)]
 pub struct SectionResult {
     pub method: SectionMethod,
+    /// Destabilizing onsets inside the sweep, lowest velocity first: flutter, divergence and
+    /// rigid-body instability (`kind`).
     pub flutter: Vec<SectionFlutter>,
+    /// Branches already unstable at the sweep start (their onset lies at or below it).
+    pub unstable_at_sweep_start: Vec<SectionFlutter>,
+    /// What the user must know about the result (also printed on stderr by the CLI).
+    pub warnings: Vec<String>,
     /// The p-k or k histories (None for the root locus).
     pub summary: Option<FlutterSummary>,
+    /// The tracked root locus of the lag-state system (root locus only).
+    pub locus: Option<RootLocus>,
     /// The rational fit (root locus only).
     pub rfa: Option<RationalAero>,
     /// How it was fitted (method, weighting and its reference velocity).
@@ -261,34 +279,19 @@ impl SectionSystem {
         self.aero.as_dyn().reference_semichord_m()
     }
 
-    /// Names of the p-k / k branches, in-vacuo order (the methods' `mode` index): each the
-    /// name of the generalized coordinate that carries most of the branch's kinetic energy
-    /// `Re(ξ̄_i (M ξ)_i)` in vacuo (numbered when two branches share a coordinate).
-    pub fn branch_names(&self) -> Vec<String> {
-        let names: Vec<String> = self
-            .modal
-            .modes
-            .iter()
-            .map(|m| m.description.clone())
-            .collect();
-        let states = PkSolver::new(
-            &self.modal,
-            self.aero.as_dyn(),
-            self.density_kg_m3,
-            PkOptions::default(),
-        )
-        .and_then(|mut s| s.in_vacuo());
-        match states {
-            Ok(states) => dominant_coordinate_names(&self.modal, &states),
-            Err(_) => names,
-        }
-    }
-
-    fn point(&self, velocity_m_s: f64, frequency_hz: f64) -> SectionFlutter {
+    fn point(
+        &self,
+        velocity_m_s: f64,
+        frequency_hz: f64,
+        mode: &str,
+        kind: CrossingKind,
+    ) -> SectionFlutter {
         let b = self.reference_semichord_m();
         let omega = frequency_hz * std::f64::consts::TAU;
         let w_th = self.section.map(|t| t.pitch_frequency_rad_s);
         SectionFlutter {
+            mode: mode.to_string(),
+            kind,
             velocity_m_s,
             frequency_hz,
             dynamic_pressure_pa: 0.5 * self.density_kg_m3 * velocity_m_s * velocity_m_s,
@@ -299,8 +302,19 @@ impl SectionSystem {
         }
     }
 
+    /// The point of a p-k or k onset of branch `o.mode` named by `names`.
+    fn onset_point(&self, o: &FlutterOnset, names: &[String]) -> SectionFlutter {
+        let name = names.get(o.mode).map_or("", String::as_str);
+        self.point(o.velocity_m_s, o.frequency_hz, name, o.kind)
+    }
+
+    /// The point of a root-locus crossing.
+    fn crossing_point(&self, c: &Crossing) -> SectionFlutter {
+        self.point(c.parameter, c.frequency_hz, &c.mode_name, c.kind)
+    }
+
     /// Flutter by `method` over the increasing `velocities_m_s` (the k method sweeps the
-    /// reduced frequencies that these velocities span at the section's frequencies).
+    /// reduced frequencies that these velocities span at the section's elastic frequencies).
     pub fn flutter(
         &self,
         method: SectionMethod,
@@ -308,6 +322,19 @@ impl SectionSystem {
     ) -> Result<SectionResult, SectionError> {
         let g = self.structural_damping_g;
         let aero = self.aero.as_dyn();
+        let by_u =
+            |a: &SectionFlutter, b: &SectionFlutter| a.velocity_m_s.total_cmp(&b.velocity_m_s);
+        let empty = |method| SectionResult {
+            method,
+            flutter: Vec::new(),
+            unstable_at_sweep_start: Vec::new(),
+            warnings: Vec::new(),
+            summary: None,
+            locus: None,
+            rfa: None,
+            rfa_fitter: None,
+            lag_search: None,
+        };
         match method {
             SectionMethod::Pk => {
                 let opts = PkOptions {
@@ -315,66 +342,71 @@ impl SectionSystem {
                     ..PkOptions::default()
                 };
                 let s = pk_method(&self.modal, aero, self.density_kg_m3, velocities_m_s, opts)?;
-                let flutter = s
+                let mut r = empty(method);
+                r.flutter = s
                     .onsets
                     .iter()
-                    .map(|o| self.point(o.velocity_m_s, o.frequency_hz))
+                    .map(|o| self.onset_point(o, &s.names))
                     .collect();
-                Ok(SectionResult {
-                    method,
-                    flutter,
-                    summary: Some(s),
-                    rfa: None,
-                    rfa_fitter: None,
-                    lag_search: None,
-                })
+                r.unstable_at_sweep_start = s
+                    .unstable_at_start
+                    .iter()
+                    .map(|o| self.onset_point(o, &s.names))
+                    .collect();
+                r.summary = Some(s);
+                Ok(r)
             }
             SectionMethod::K => {
                 let b = self.reference_semichord_m();
                 // k from well below the lowest to above the highest the sweep can reach at the
-                // modes' (uncoupled) frequencies.
+                // elastic modes' (uncoupled) frequencies.
                 let omegas: Vec<f64> = self
                     .modal
                     .modes
                     .iter()
+                    .filter(|m| m.kind == ModeKind::Elastic)
                     .map(|m| m.frequency_hz * std::f64::consts::TAU)
                     .filter(|w| *w > 0.0)
                     .collect();
                 if omegas.is_empty() {
-                    return Err(UnsteadyFlutterError::NotOscillatory { mode: 0 }.into());
+                    return Err(UnsteadyFlutterError::NoElasticModes.into());
                 }
                 let w_lo = omegas.iter().copied().fold(f64::INFINITY, f64::min);
                 let w_hi = omegas.iter().copied().fold(0.0, f64::max);
-                let (k_lo, k_hi) = (
-                    0.1 * b * w_lo / velocities_m_s[velocities_m_s.len() - 1],
-                    2.0 * b * w_hi / velocities_m_s[0],
-                );
+                let (v_lo, v_hi) = (velocities_m_s[0], velocities_m_s[velocities_m_s.len() - 1]);
+                let (k_lo, k_hi) = (0.1 * b * w_lo / v_hi, 2.0 * b * w_hi / v_lo);
                 let n = 400;
                 let ks: Vec<f64> = (0..n)
                     .map(|i| k_lo * (k_hi / k_lo).powf(i as f64 / (n - 1) as f64))
                     .collect();
                 let opts = KMethodOptions {
                     structural_damping_g: g,
+                    sweep_start_m_s: Some(v_lo),
                     ..KMethodOptions::default()
                 };
                 let s = k_method(&self.modal, aero, self.density_kg_m3, &ks, opts)?;
-                let mut flutter: Vec<SectionFlutter> = s
+                let mut r = empty(method);
+                // The k grid reaches beyond the sweep: report the onsets inside it only.
+                r.flutter = s
                     .onsets
                     .iter()
-                    .map(|o| self.point(o.velocity_m_s, o.frequency_hz))
+                    .filter(|o| (v_lo..=v_hi).contains(&o.velocity_m_s))
+                    .map(|o| self.onset_point(o, &s.names))
                     .collect();
-                // The k grid reaches beyond the sweep: report the onsets inside it only.
-                let (v_lo, v_hi) = (velocities_m_s[0], velocities_m_s[velocities_m_s.len() - 1]);
-                flutter.retain(|p| (v_lo..=v_hi).contains(&p.velocity_m_s));
-                flutter.sort_by(|a, b| a.velocity_m_s.total_cmp(&b.velocity_m_s));
-                Ok(SectionResult {
-                    method,
-                    flutter,
-                    summary: Some(s),
-                    rfa: None,
-                    rfa_fitter: None,
-                    lag_search: None,
-                })
+                r.unstable_at_sweep_start = s
+                    .unstable_at_start
+                    .iter()
+                    .map(|o| self.onset_point(o, &s.names))
+                    .collect();
+                // The k method has no real roots: divergence from the quasi-steady real roots.
+                let (div, div_start) =
+                    static_instabilities(&self.modal, aero, self.density_kg_m3, velocities_m_s)?;
+                r.flutter.extend(div.iter().map(|c| self.crossing_point(c)));
+                r.unstable_at_sweep_start
+                    .extend(div_start.iter().map(|c| self.crossing_point(c)));
+                r.flutter.sort_by(by_u);
+                r.summary = Some(s);
+                Ok(r)
             }
             SectionMethod::RootLocus => {
                 // U_ref of a physical weighting: the middle of the sweep unless given.
@@ -388,26 +420,80 @@ impl SectionSystem {
                 let (lags, lag_search) =
                     choose_lags(&samples, &self.rfa_lags, self.rfa_lag_search, &fitter)?;
                 let rfa = fitter.fit_samples(&samples[0], &lags)?;
-                let onset = rational_flutter_onset(
-                    &self.modal,
-                    &rfa,
-                    self.density_kg_m3,
-                    velocities_m_s,
-                    1e-9,
-                )?;
-                let flutter = onset
-                    .map(|o| self.point(o.velocity_m_s, o.frequency_hz))
-                    .into_iter()
+                let mut r = empty(method);
+                let fit_error = rfa.fit_error().max_relative;
+                if fit_error > RFA_FIT_ERROR_WARNING {
+                    r.warnings.push(format!(
+                        "the rational fit's largest per-entry relative error is {:.1} % (above {:.0} %): the root locus may be off; try the lag search (aerodynamics.rfa_lags = \"auto\" or a lag count) or compare with --method pk",
+                        100.0 * fit_error,
+                        100.0 * RFA_FIT_ERROR_WARNING
+                    ));
+                }
+                if g != 0.0 {
+                    r.warnings.push(format!(
+                        "structural_damping_g = {g} is not part of the root locus (hysteretic damping has no time-domain counterpart in the lag-state system): its flutter point is for g = 0; p-k and k include it"
+                    ));
+                }
+                let n = self.modal.n_modes();
+                let names: Vec<String> = self
+                    .modal
+                    .modes
+                    .iter()
+                    .map(|m| m.description.clone())
                     .collect();
-                Ok(SectionResult {
-                    method,
-                    flutter,
-                    summary: None,
-                    rfa: Some(rfa),
-                    rfa_fitter: Some(fitter),
-                    lag_search,
-                })
+                let system = |u: f64| {
+                    lag_state_matrix(&self.modal, &rfa, self.density_kg_m3, u).map_err(|e| {
+                        FlutterError::System {
+                            parameter: u,
+                            message: e.to_string(),
+                        }
+                    })
+                };
+                let locus = root_locus(velocities_m_s, n, &names, system)?;
+                let options = CrossingOptions::default();
+                let crossings = find_crossings(&locus, system, &options)?;
+                let rigid = |b: usize| self.modal.modes[b].kind == ModeKind::Rigid;
+                let classify = |mut c: Crossing| {
+                    if c.kind == CrossingKind::Divergence && rigid(c.branch) {
+                        c.kind = CrossingKind::RigidBody;
+                    }
+                    c
+                };
+                r.flutter = crossings
+                    .into_iter()
+                    .filter(|c| c.direction == CrossingDirection::Destabilizing)
+                    .map(|c| self.crossing_point(&classify(c)))
+                    .collect();
+                let band = options.neutral_re_fraction * locus.spectral_radius_max;
+                for (b, br) in locus.branches.iter().enumerate() {
+                    let p = br.points[0];
+                    let mag = p.eigenvalue_re.hypot(p.eigenvalue_im);
+                    if p.eigenvalue_re > options.neutral_damping_ratio * mag + band {
+                        let kind = if p.eigenvalue_im > 0.0 {
+                            CrossingKind::Flutter
+                        } else {
+                            CrossingKind::Divergence
+                        };
+                        let c = classify(Crossing {
+                            parameter: velocities_m_s[0],
+                            frequency_hz: p.frequency_hz,
+                            branch: b,
+                            mode_name: br.mode_name.clone(),
+                            kind,
+                            direction: CrossingDirection::Destabilizing,
+                        });
+                        r.unstable_at_sweep_start.push(self.crossing_point(&c));
+                    }
+                }
+                r.locus = Some(locus);
+                r.rfa = Some(rfa);
+                r.rfa_fitter = Some(fitter);
+                r.lag_search = lag_search;
+                Ok(r)
             }
         }
     }
 }
+
+/// The root locus warns when the rational fit's largest per-entry relative error exceeds this.
+pub const RFA_FIT_ERROR_WARNING: f64 = 0.05;

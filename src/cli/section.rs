@@ -9,13 +9,24 @@ use faer::c64;
 use pneuflutter::aero::rational::{RationalAero, RfaFitter, RfaMethod};
 use pneuflutter::aero::rfa_weights::RfaWeighting;
 use pneuflutter::aero::tabulated::FrequencyDomainAero;
+use pneuflutter::flutter::CrossingKind;
 use pneuflutter::flutter::summary::FlutterSummary;
 use pneuflutter::model::Model;
 use pneuflutter::report::files::write_atomic;
+use pneuflutter::report::flutter_output::write_locus_plots;
 use pneuflutter::report::{Plot, Table, write_json};
 use pneuflutter::section_flutter::{SectionFlutter, SectionMethod, SectionResult, SectionSystem};
 
 use super::flutter::{Args, Method};
+
+/// "flutter", "divergence" or "rigid-body instability".
+pub fn kind_label(kind: CrossingKind) -> &'static str {
+    match kind {
+        CrossingKind::Flutter => "flutter",
+        CrossingKind::Divergence => "divergence",
+        CrossingKind::RigidBody => "rigid-body instability",
+    }
+}
 
 #[derive(serde::Serialize)]
 struct Summary<'a> {
@@ -31,7 +42,17 @@ struct Summary<'a> {
     density_kg_m3: f64,
     velocity_min_m_s: f64,
     velocity_max_m_s: f64,
+    /// Destabilizing onsets in the sweep (flutter, divergence, rigid-body), each with its
+    /// branch's mode name and kind.
     flutter: &'a [SectionFlutter],
+    /// Branches already unstable at the sweep start: the onset lies at or below it.
+    unstable_at_sweep_start: &'a [SectionFlutter],
+    /// The model's structural damping g, and whether this method includes it (the root locus
+    /// does not: hysteretic damping has no time-domain counterpart).
+    structural_damping_g: f64,
+    structural_damping_g_included: bool,
+    /// What the user must know about the result (also on stderr).
+    warnings: &'a [String],
     /// Root locus: the rational approximation (`roger` or `minimum_state`), its lag roots and
     /// lag states, and its largest per-entry relative error and RMS error over the samples.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -97,6 +118,10 @@ pub fn run(model: &Model, a: &Args) -> Result<()> {
         velocity_min_m_s: vmin,
         velocity_max_m_s: vmax,
         flutter: &r.flutter,
+        unstable_at_sweep_start: &r.unstable_at_sweep_start,
+        structural_damping_g: sys.structural_damping_g,
+        structural_damping_g_included: method != SectionMethod::RootLocus,
+        warnings: &r.warnings,
         rfa: r.rfa.as_ref().map(RationalAero::method),
         rfa_lags: r.rfa.as_ref().map(RationalAero::lags),
         rfa_lag_states: r.rfa.as_ref().map(RationalAero::n_lag_states),
@@ -118,6 +143,9 @@ pub fn run(model: &Model, a: &Args) -> Result<()> {
             fits_evaluated: s.evaluations,
         }),
     };
+    for w in &r.warnings {
+        eprintln!("warning: {w}");
+    }
     if let Some(dir) = &a.out {
         write_outputs(dir, &sys, &r, &model.name)?;
         write_json(&dir.join("summary.json"), &s)?;
@@ -142,22 +170,32 @@ pub fn run(model: &Model, a: &Args) -> Result<()> {
                 model.name, method, sys.density_kg_m3
             ),
         }
+        for p in &r.unstable_at_sweep_start {
+            println!(
+                "  warning: the {} branch is already unstable ({}) at the sweep start {:.1} m/s: its onset lies at or below it; lower --velocity-min",
+                p.mode,
+                kind_label(p.kind),
+                p.velocity_m_s
+            );
+        }
         if r.flutter.is_empty() {
-            println!("  no flutter in {vmin:.1}-{vmax:.1} m/s");
+            println!("  no flutter or divergence in {vmin:.1}-{vmax:.1} m/s");
         }
         for p in &r.flutter {
+            let what = kind_label(p.kind);
             match (p.velocity_over_b_omega_theta, p.frequency_over_omega_theta) {
                 (Some(v), Some(f)) => println!(
-                    "  flutter at {:.3} m/s (U/bω_θ = {v:.4}), {:.3} Hz (ω/ω_θ = {f:.4}), k = {:.4}",
-                    p.velocity_m_s, p.frequency_hz, p.reduced_frequency
+                    "  {what} at {:.3} m/s (U/bω_θ = {v:.4}), {:.3} Hz (ω/ω_θ = {f:.4}), k = {:.4} ({})",
+                    p.velocity_m_s, p.frequency_hz, p.reduced_frequency, p.mode
                 ),
                 _ => println!(
-                    "  flutter at {:.3} m/s, {:.3} Hz, k = {:.4}, q = {:.1} Pa, flight M = {:.4}",
+                    "  {what} at {:.3} m/s, {:.3} Hz, k = {:.4}, q = {:.1} Pa, flight M = {:.4} ({})",
                     p.velocity_m_s,
                     p.frequency_hz,
                     p.reduced_frequency,
                     p.dynamic_pressure_pa,
-                    p.mach
+                    p.mach,
+                    p.mode
                 ),
             }
         }
@@ -172,7 +210,15 @@ fn write_outputs(
     title: &str,
 ) -> Result<()> {
     if let Some(s) = &r.summary {
-        write_pk_histories(dir, s, &sys.branch_names(), title)?;
+        write_pk_histories(dir, s, &s.names, title)?;
+    }
+    if let Some(locus) = &r.locus {
+        let first = r
+            .flutter
+            .iter()
+            .find(|p| p.kind == CrossingKind::Flutter)
+            .map(|p| (p.velocity_m_s, p.frequency_hz));
+        write_locus_plots(dir, locus, first, title)?;
     }
     if let Some(rfa) = &r.rfa {
         write_rfa_report(dir, sys, rfa)?;

@@ -23,12 +23,14 @@ use super::FlutterError;
 use super::root_locus::{RootLocus, root_locus};
 use super::tracking::{Tracker, abs};
 
-/// Flutter (oscillatory) or divergence (static, real root).
+/// Flutter (oscillatory), divergence (static, a real root through 0) or rigid-body
+/// instability (a real root through 0 on a branch dominated by a rigid-body coordinate).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "snake_case")]
 pub enum CrossingKind {
     Flutter,
     Divergence,
+    RigidBody,
 }
 
 /// Into (destabilizing) or out of (restabilizing) the right half plane, with increasing p.
@@ -196,7 +198,7 @@ where
                 CrossingKind::Flutter
             };
             let frequency_hz = match kind {
-                CrossingKind::Divergence => 0.0,
+                CrossingKind::Divergence | CrossingKind::RigidBody => 0.0,
                 // The unstable end of the converged bracket: interpolating towards the stable
                 // end would be wrong just past a coalescence, where Im λ has a square-root
                 // branch point on the stable side.

@@ -9,12 +9,15 @@
 //!   match is ambiguous, named by their dominant modal coordinate.
 //! * [`crossings`]: flutter (complex root) and divergence (real root) crossings of `Re λ = 0`,
 //!   located by bisection along the tracked branches.
+//! * [`divergence`]: static divergence and rigid-body instability from the quasi-steady real
+//!   roots (for the k method).
 //!
 //! The state is `x = {ξ, ξ'}`, so `A` is 2n × 2n for n modes (no aerodynamic lag states) and an
 //! eigenvector's first n entries are the modal shape `ξ` of the root.
 
 pub mod assignment;
 pub mod crossings;
+pub mod divergence;
 pub mod k_method;
 pub mod lag_state_space;
 pub mod pk;

@@ -6,6 +6,7 @@
 use faer::linalg::solvers::Solve;
 use faer::{Mat, c64};
 
+use super::CrossingKind;
 use crate::structure::modal::ModalModel;
 
 /// One row of the summary table of a mode.
@@ -43,6 +44,9 @@ pub struct FlutterOnset {
     pub velocity_m_s: f64,
     pub frequency_hz: f64,
     pub reduced_frequency: f64,
+    /// Flutter (oscillatory root), divergence (a real root through 0) or rigid-body
+    /// instability (a real root of a branch dominated by a rigid coordinate).
+    pub kind: CrossingKind,
 }
 
 /// Summary of a p-k or k analysis.
@@ -51,6 +55,11 @@ pub struct FlutterSummary {
     pub modes: Vec<ModeHistory>,
     /// Onsets, lowest velocity first.
     pub onsets: Vec<FlutterOnset>,
+    /// Branches already unstable (past the neutral band) at the first velocity of the sweep:
+    /// their onset lies at or below it (`velocity_m_s` is the sweep start).
+    pub unstable_at_start: Vec<FlutterOnset>,
+    /// Branch names, indexed by `mode` (the dominant generalized coordinate).
+    pub names: Vec<String>,
 }
 
 impl FlutterSummary {
@@ -66,7 +75,14 @@ impl FlutterSummary {
         use std::fmt::Write as _;
         let mut s = String::new();
         for m in &self.modes {
-            let _ = writeln!(s, "MODE {}", m.mode + 1);
+            match self.names.get(m.mode) {
+                Some(name) => {
+                    let _ = writeln!(s, "MODE {} ({name})", m.mode + 1);
+                }
+                None => {
+                    let _ = writeln!(s, "MODE {}", m.mode + 1);
+                }
+            }
             let _ = writeln!(
                 s,
                 "{:>12} {:>14} {:>14} {:>14} {:>14} {:>14}",
@@ -91,10 +107,25 @@ impl FlutterSummary {
                 );
             }
         }
-        for o in &self.onsets {
+        for o in &self.unstable_at_start {
             let _ = writeln!(
                 s,
-                "FLUTTER mode {}: U = {:.6e} m/s, f = {:.6e} Hz, k = {:.6e}",
+                "UNSTABLE AT SWEEP START mode {}: U = {:.6e} m/s, f = {:.6e} Hz ({:?})",
+                o.mode + 1,
+                o.velocity_m_s,
+                o.frequency_hz,
+                o.kind
+            );
+        }
+        for o in &self.onsets {
+            let label = match o.kind {
+                CrossingKind::Flutter => "FLUTTER",
+                CrossingKind::Divergence => "DIVERGENCE",
+                CrossingKind::RigidBody => "RIGID-BODY INSTABILITY",
+            };
+            let _ = writeln!(
+                s,
+                "{label} mode {}: U = {:.6e} m/s, f = {:.6e} Hz, k = {:.6e}",
                 o.mode + 1,
                 o.velocity_m_s,
                 o.frequency_hz,
@@ -123,9 +154,11 @@ pub enum UnsteadyFlutterError {
     #[error("the eigenvalue iteration did not converge ({context})")]
     Eigen { context: String },
     #[error(
-        "mode {mode} has no oscillatory root in vacuo (rigid or overdamped); p-k needs elastic modes"
+        "only {mode} roots oscillate at the sweep start; this start of the branches needs an oscillating root per mode"
     )]
     NotOscillatory { mode: usize },
+    #[error("the model has no elastic mode (every stiffness is zero): the k method needs one")]
+    NoElasticModes,
 }
 
 /// `M⁻¹` by Cholesky.

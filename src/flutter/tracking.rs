@@ -9,6 +9,13 @@
 //! represented by its larger (least stable) root, so that a root crossing through zero — static
 //! divergence — is the one tracked. This yields exactly n roots.
 //!
+//! **Aerodynamic lag states.** A system with `m > 2n` states `{ξ, ξ', x}` (Eq 5 into Eq 9: the
+//! lag states x of a rational approximation) has `m − 2n` more roots, the aerodynamic lag roots
+//! (real, near `−(U/b) γ_l`). On a structural root the lag states are the filtered displacement,
+//! `x_l = λ/(λ + β_l) ξ`, comparable to ξ; on a lag root x dominates. The structural roots are the
+//! 2n (counting conjugates) with the smallest lag content `‖x‖²/‖ξ‖²`, chosen greedily (a
+//! conjugate pair counts twice); they are then reduced to n as above.
+//!
 //! **Matching.** Root j of the new step is assigned to branch i of the previous step by
 //! minimizing, over permutations, `Σ (1 − MAC_ij) + d_ij`, with the modal assurance criterion
 //! `MAC_ij = |φ_iᴴ φ_j|² / (|φ_i|² |φ_j|²)` (Allemang & Brown 1982) and the distance to the
@@ -88,6 +95,12 @@ pub struct Tracker {
     mem: MemBuffer,
     reals: Vec<usize>,
     real_used: Vec<bool>,
+    /// Per eigenvalue group (first column, is a conjugate pair, lag content): lag-state systems.
+    groups: Vec<(usize, bool, f64)>,
+    selected: Vec<bool>,
+    order: Vec<usize>,
+    /// Number of states m of the workspace (2n, or more with lag states).
+    m: usize,
     /// Roots of the last [`Tracker::compute`], one per mode (order arbitrary).
     pub lambda: Vec<c64>,
     /// Unit modal shapes of those roots, root j at `j*n .. (j+1)*n`.
@@ -120,6 +133,10 @@ impl Tracker {
             mem: MemBuffer::new(req),
             reals: Vec::with_capacity(m),
             real_used: Vec::with_capacity(m),
+            groups: Vec::with_capacity(m),
+            selected: Vec::with_capacity(m),
+            order: Vec::with_capacity(m),
+            m,
             lambda: vec![c64::new(0.0, 0.0); n],
             shape: vec![c64::new(0.0, 0.0); n * n],
             spectral_radius: 0.0,
@@ -142,14 +159,29 @@ impl Tracker {
 
     /// Eigen-solve `a` (at `parameter`, for error reports) and reduce it to one root per mode.
     pub fn compute(&mut self, a: MatRef<'_, f64>, parameter: f64) -> Result<(), FlutterError> {
-        let (n, m) = (self.n, 2 * self.n);
-        if a.nrows() != m || a.ncols() != m {
+        let n = self.n;
+        if a.nrows() < 2 * n || a.ncols() != a.nrows() {
             return Err(FlutterError::SystemShape {
                 parameter,
                 rows: a.nrows(),
                 cols: a.ncols(),
-                expected: m,
+                expected: 2 * n,
             });
+        }
+        let m = a.nrows();
+        if m != self.m {
+            // A lag-state system: resize the workspace once.
+            self.s_re = Diag::zeros(m);
+            self.s_im = Diag::zeros(m);
+            self.u = Mat::zeros(m, m);
+            self.mem = MemBuffer::new(evd::evd_scratch::<f64>(
+                m,
+                ComputeEigenvectors::No,
+                ComputeEigenvectors::Yes,
+                Par::Seq,
+                Default::default(),
+            ));
+            self.m = m;
         }
         if !(0..m).all(|j| (0..m).all(|i| a[(i, j)].is_finite())) {
             return Err(FlutterError::NonFiniteSystem { parameter });
@@ -168,11 +200,53 @@ impl Tracker {
 
         let (s_re, s_im, u) = (&self.s_re, &self.s_im, &self.u);
         self.spectral_radius = (0..m).map(|j| s_re[j].hypot(s_im[j])).fold(0.0, f64::max);
-        self.reals.clear();
-        let mut count = 0;
+        // Eigenvalue groups (a conjugate pair or a real root) and, with lag states, the
+        // structural ones (module docs).
+        self.groups.clear();
         let mut j = 0;
         while j < m {
-            if s_im[j] != 0.0 && j + 1 < m {
+            let pair = s_im[j] != 0.0 && j + 1 < m;
+            let cols = if pair { j..j + 2 } else { j..j + 1 };
+            let (mut xi, mut lag) = (0.0, 0.0);
+            for c in cols {
+                for i in 0..n {
+                    xi += u[(i, c)] * u[(i, c)];
+                }
+                for i in 2 * n..m {
+                    lag += u[(i, c)] * u[(i, c)];
+                }
+            }
+            let content = if xi > 0.0 { lag / xi } else { f64::INFINITY };
+            self.groups.push((j, pair, content));
+            j += if pair { 2 } else { 1 };
+        }
+        self.selected.clear();
+        self.selected.resize(self.groups.len(), m == 2 * n);
+        if m > 2 * n {
+            self.order.clear();
+            self.order.extend(0..self.groups.len());
+            let groups = &self.groups;
+            self.order
+                .sort_by(|&x, &y| groups[x].2.total_cmp(&groups[y].2));
+            let mut taken = 0;
+            for &g in &self.order {
+                let w = if self.groups[g].1 { 2 } else { 1 };
+                if taken + w <= 2 * n {
+                    self.selected[g] = true;
+                    taken += w;
+                }
+                if taken == 2 * n {
+                    break;
+                }
+            }
+        }
+        self.reals.clear();
+        let mut count = 0;
+        for (g, &(j, pair, _)) in self.groups.iter().enumerate() {
+            if !self.selected[g] {
+                continue;
+            }
+            if pair {
                 // faer pairs (j, j+1): eigenvector of s_re + i s_im[j] is U_j + i U_{j+1}.
                 let sign = s_im[j].signum();
                 if count < n {
@@ -184,10 +258,8 @@ impl Tracker {
                     normalize(dst);
                 }
                 count += 1;
-                j += 2;
             } else {
                 self.reals.push(j);
-                j += 1;
             }
         }
         // Real roots: largest first, each grouped with the remaining root of the most similar shape.
@@ -236,10 +308,14 @@ impl Tracker {
             }
             count += 1;
         }
-        debug_assert_eq!(
-            count, n,
-            "a real 2n × 2n matrix has n conjugate/real root pairs"
-        );
+        if count != n {
+            return Err(FlutterError::System {
+                parameter,
+                message: format!(
+                    "{count} structural roots found for {n} modes (lag roots not separable)"
+                ),
+            });
+        }
         Ok(())
     }
 

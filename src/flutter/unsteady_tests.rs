@@ -449,16 +449,12 @@ fn bad_inputs_are_reported_not_panicked() {
         pk_method(&one, &sec, 1.0, &us, PkOptions::default()),
         Err(E::SizeMismatch { model: 1, aero: 2 })
     ));
+    // A free heave (zero stiffness, issue 19) is a model, not an error: p-k starts its rigid
+    // branch at the sweep start and the k method solves the inverse form A⁻¹K.
     let mut rigid = model.clone();
     rigid.stiffness[(0, 0)] = 0.0;
-    assert_eq!(
-        k_method(&rigid, &sec, 1.0, &[0.1, 0.2], KMethodOptions::default()).unwrap_err(),
-        E::SingularStiffness
-    );
-    assert!(matches!(
-        pk_method(&rigid, &sec, 1.0, &us, PkOptions::default()),
-        Err(E::NotOscillatory { .. })
-    ));
+    assert!(k_method(&rigid, &sec, 1.0, &[0.1, 0.2], KMethodOptions::default()).is_ok());
+    assert!(pk_method(&rigid, &sec, 1.0, &us, PkOptions::default()).is_ok());
     assert!(matches!(
         k_method(&model, &sec, 1.0, &[0.0, 0.2], KMethodOptions::default()),
         Err(E::BadSweep { .. })

@@ -4,10 +4,16 @@ use std::path::Path;
 
 use super::files::{OutputError, Table};
 use super::plot::Plot;
+use crate::flutter::RootLocus;
 use crate::linear_flutter::LinearFlutter;
 
 /// `root_locus.csv`: one row per (velocity, branch).
 pub fn root_locus_table(f: &LinearFlutter) -> Table {
+    locus_table(&f.locus)
+}
+
+/// `root_locus.csv` of a tracked locus: one row per (velocity, branch).
+pub fn locus_table(locus: &RootLocus) -> Table {
     let mut t = Table::new(&[
         "velocity_m_s",
         "branch",
@@ -17,7 +23,7 @@ pub fn root_locus_table(f: &LinearFlutter) -> Table {
         "damping_ratio",
         "g",
     ]);
-    for (b, br) in f.locus.branches.iter().enumerate() {
+    for (b, br) in locus.branches.iter().enumerate() {
         for p in &br.points {
             t.push(vec![
                 p.parameter,
@@ -46,7 +52,19 @@ pub fn vg_damping(re: f64, im: f64) -> f64 {
 
 /// Write root_locus.csv and the V-g, V-f and root-locus plots into `dir`.
 pub fn write_flutter_plots(dir: &Path, f: &LinearFlutter, title: &str) -> Result<(), OutputError> {
-    root_locus_table(f).write_csv(&dir.join("root_locus.csv"))?;
+    let first = f.lowest().map(|p| (p.velocity_m_s, p.frequency_hz));
+    write_locus_plots(dir, &f.locus, first, title)
+}
+
+/// Write root_locus.csv and the V-g, V-f and root-locus plots of `locus` into `dir`, the first
+/// flutter point `(velocity, frequency)` marked.
+pub fn write_locus_plots(
+    dir: &Path,
+    locus: &RootLocus,
+    first_flutter: Option<(f64, f64)>,
+    title: &str,
+) -> Result<(), OutputError> {
+    locus_table(locus).write_csv(&dir.join("root_locus.csv"))?;
     let mut vg = Plot::new(
         &format!("{title}: V-g"),
         "velocity_m_s",
@@ -58,7 +76,7 @@ pub fn write_flutter_plots(dir: &Path, f: &LinearFlutter, title: &str) -> Result
         "Re(λ) (1/s)",
         "Im(λ)/2π (Hz)",
     );
-    for br in &f.locus.branches {
+    for br in &locus.branches {
         let name = br.mode_name.as_str();
         // Keep the V-g axis readable: heavily damped real roots are clipped to ±1.
         vg = vg.line(
@@ -90,13 +108,10 @@ pub fn write_flutter_plots(dir: &Path, f: &LinearFlutter, title: &str) -> Result
     }
     vg.hlines.push((0.0, "neutral".into()));
     rl.vlines.push((0.0, "Re = 0".into()));
-    if let Some(p) = f.lowest() {
-        let label = format!(
-            "flutter {:.1} m/s, {:.1} Hz",
-            p.velocity_m_s, p.frequency_hz
-        );
-        vg.vlines.push((p.velocity_m_s, label.clone()));
-        vf.vlines.push((p.velocity_m_s, label));
+    if let Some((u, f)) = first_flutter {
+        let label = format!("flutter {u:.1} m/s, {f:.1} Hz");
+        vg.vlines.push((u, label.clone()));
+        vf.vlines.push((u, label));
     }
     vg.write(&dir.join("vg"))?;
     vf.write(&dir.join("vf"))?;
