@@ -47,7 +47,9 @@ pub struct Args {
     /// Print a JSON summary on stdout.
     #[arg(long)]
     pub json: bool,
-    /// Write root_locus.csv, V-g / V-f / root-locus plots and summary.json here.
+    /// Write the results here: summary.json, and root_locus.csv with V-g / V-f / root-locus
+    /// plots (root locus; with the rational fit's report on a section or modal model), or
+    /// flutter_summary.txt and vg.csv with V-g / V-f plots (p-k, k).
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
