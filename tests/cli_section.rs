@@ -109,8 +109,15 @@ fn methods_and_theories_that_do_not_fit_the_model_are_refused_clearly() {
             && e.contains("\"strip\" (Theodorsen strip theory over a fin)"),
         "{e}"
     );
-    let e = failure(&["modes", &example("typical_section.toml")]);
-    assert!(e.contains("typical section"), "{e}");
+    // `modes` on a typical section lists its coupled modes since issue 19
+    // (tests/section_divergence.rs); a stray --pitch-stiffness there is refused.
+    let e = failure(&[
+        "modes",
+        &example("typical_section.toml"),
+        "--pitch-stiffness",
+        "10",
+    ]);
+    assert!(e.contains("--pitch-stiffness"), "{e}");
 }
 
 /// The typical-section example with `rfa_lags` set, written to a scratch file.

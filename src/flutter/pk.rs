@@ -402,12 +402,12 @@ impl<'a> PkSolver<'a> {
     }
 
     /// The p-k iteration with a full eigen-solution per step and MAC selection of the root,
-    /// never choosing a root within `1e-9 |p|` of one in `taken` (roots of other branches).
+    /// never choosing the root of another branch in `taken` (within `10⁻³ |p|` of it, MAC > 0.9).
     pub fn solve_mode_eigen(
         &mut self,
         u: f64,
         prev: &ModeState,
-        taken: &[c64],
+        taken: &[ModeState],
     ) -> Result<ModeState, UnsteadyFlutterError> {
         let b = self.aero.reference_semichord_m();
         let mut k = (prev.root.im.max(0.0) * b / u).max(0.0);
@@ -640,10 +640,10 @@ fn solve_in_place(a: &mut [c64], b: &mut [c64], n: usize) -> bool {
 }
 
 /// The root of `roots` continuing `prev`: largest MAC, ties (within 0.02) by frequency; roots
-/// within `1e-9 |p|` of one in `taken` are skipped (unless all are). A real root is followed by
-/// the larger real root of similar shape (MAC within 0.05): of a mode's two real roots the
-/// least stable.
-fn pick(lambda: &[c64], shapes: &[c64], prev: &ModeState, taken: &[c64]) -> (c64, Vec<c64>) {
+/// of another branch in `taken` (within `10⁻³ |p|`, MAC > 0.9) are skipped (unless all are). A
+/// real root is followed by the larger real root of similar shape (MAC within 0.05): of a mode's
+/// two real roots the least stable.
+fn pick(lambda: &[c64], shapes: &[c64], prev: &ModeState, taken: &[ModeState]) -> (c64, Vec<c64>) {
     let n = prev.shape.len();
     let scale = prev.root.norm().max(1e-12);
     let cost = |r: usize| {
@@ -651,9 +651,10 @@ fn pick(lambda: &[c64], shapes: &[c64], prev: &ModeState, taken: &[c64]) -> (c64
             + 0.02 * ((lambda[r] - prev.root).norm() / scale).min(1.0)
     };
     let free = |r: usize| {
-        !taken
-            .iter()
-            .any(|t| (lambda[r] - *t).norm() <= 1e-9 * t.norm().max(lambda[r].norm()))
+        !taken.iter().any(|t| {
+            (lambda[r] - t.root).norm() <= 1e-3 * t.root.norm().max(lambda[r].norm())
+                && mac(&t.shape, &shapes[r * n..(r + 1) * n]) > 0.9
+        })
     };
     let any_free = (0..lambda.len()).any(free);
     let best = (0..lambda.len())
@@ -729,7 +730,7 @@ impl Track<'_> {
     }
 
     /// Re-solve the branch at `u` among the roots not in `taken`.
-    fn separate(&mut self, u: f64, taken: &[c64]) -> Result<(), UnsteadyFlutterError> {
+    fn separate(&mut self, u: f64, taken: &[ModeState]) -> Result<(), UnsteadyFlutterError> {
         let s = self.solver.solve_mode_eigen(u, &self.state, taken)?;
         self.next = Some(snap_real(s));
         Ok(())
@@ -796,6 +797,19 @@ pub fn pk_method(
 ) -> Result<FlutterSummary, UnsteadyFlutterError> {
     check_sweep(velocities_m_s, "velocities")?;
     let states = start_branches(model, aero, density_kg_m3, velocities_m_s[0], options)?;
+    pk_from_states(model, aero, density_kg_m3, velocities_m_s, options, states)
+}
+
+/// [`pk_method`] with the branches started from `states` (one per mode).
+pub fn pk_from_states(
+    model: &ModalModel,
+    aero: &dyn FrequencyDomainAero,
+    density_kg_m3: f64,
+    velocities_m_s: &[f64],
+    options: PkOptions,
+    states: Vec<ModeState>,
+) -> Result<FlutterSummary, UnsteadyFlutterError> {
+    check_sweep(velocities_m_s, "velocities")?;
     let n = states.len();
     let labels = branch_labels(model, &states);
     let mut tracks = states
@@ -819,7 +833,7 @@ pub fn pk_method(
         })
         .collect::<Result<Vec<_>, UnsteadyFlutterError>>()?;
     let mut unstable_at_start = Vec::new();
-    let mut taken: Vec<c64> = Vec::with_capacity(n);
+    let mut taken: Vec<ModeState> = Vec::with_capacity(n);
     for (iu, &u) in velocities_m_s.iter().enumerate() {
         // The branches are solved in parallel, then separated where two met on one root.
         tracks.par_iter_mut().try_for_each(|t| t.advance(u))?;
@@ -841,7 +855,7 @@ pub fn pk_method(
                     .iter()
                     .enumerate()
                     .filter(|(b, _)| *b != loser)
-                    .map(|(_, t)| t.next.as_ref().expect("solved").root),
+                    .map(|(_, t)| t.next.clone().expect("solved")),
             );
             tracks[loser].separate(u, &taken)?;
         }

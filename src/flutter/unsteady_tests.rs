@@ -578,3 +578,34 @@ fn minimum_state_flutter_matches_pk_on_hodges_pierce_section() {
     );
     assert!(e < 5e-3);
 }
+
+/// Two branches started on the same root (the collapse of issue 19) are separated at the first
+/// velocity and stay distinct: one follows heave, the other pitch, as the normal start does
+/// (reference: `pk_method` from the in-vacuo modes, same flutter point).
+#[test]
+fn collapsed_pk_branches_are_separated() {
+    use super::pk::{PkSolver, pk_from_states};
+    let (model, sec) = hodges_pierce();
+    let us = velocities(0.2, 3.0, 29);
+    let opts = PkOptions::default();
+    let normal = pk_method(&model, &sec, 1.0, &us, opts).unwrap();
+    let vacuo = PkSolver::new(&model, &sec, 1.0, opts)
+        .unwrap()
+        .in_vacuo()
+        .unwrap();
+    let both_heave = vec![vacuo[0].clone(), vacuo[0].clone()];
+    let s = pk_from_states(&model, &sec, 1.0, &us, opts, both_heave).unwrap();
+    for (i, u) in us.iter().enumerate() {
+        let (a, b) = (s.modes[0].points[i], s.modes[1].points[i]);
+        let d = (a.root_re_per_s - b.root_re_per_s).hypot(a.root_im_rad_s - b.root_im_rad_s);
+        assert!(
+            d > 1e-6 * a.root_im_rad_s.abs(),
+            "collapsed at U = {u}: {a:?}"
+        );
+    }
+    let (f0, f1) = (normal.first_onset().unwrap(), s.first_onset().unwrap());
+    assert!(
+        rel(f0.velocity_m_s, f1.velocity_m_s) < 1e-8,
+        "{f0:?} vs {f1:?}"
+    );
+}
