@@ -14,23 +14,25 @@
 //! started in vacuo but from the roots at the first velocity of the sweep (exact, one
 //! eigen-solution), where the aerodynamic stiffness `q Q^R` makes the pitch oscillate; they are
 //! numbered by frequency there. If a root is not oscillatory at the sweep start (static
-//! divergence, an overdamped pitch) the analysis is refused.
+//! divergence, an overdamped pitch, a rigid plunge) the branches start instead from the in-vacuo
+//! modes assigned to the roots there ([`PkSolver::assigned_start_states`]), real roots included.
 //!
 //! A `[structure.modal]` whose `.qtab` holds several Mach numbers is analysed the same way, the
 //! table interpolated linearly in Mach to each velocity's flight Mach
 //! ([`crate::aero::mach_tables`]; outside the tabulated range the analysis is refused), with its
 //! structural damping `g`.
 //!
-//! Crossings are reported for oscillating roots only (`Im p > 0`): a branch that turns into a
-//! real root inside the sweep (static divergence) is not followed as such by p-k, whose
-//! `k = Im p · b/U` is then 0; the root locus reports divergence.
+//! A crossing counts where its unstable side lies past the neutral band of
+//! [`crate::flutter::pk`] (aerodynamically coupled, `Re p > η σ`); on an oscillating root it is
+//! flutter, on a real root (`k = 0`, quasi-steady aerodynamics) divergence (as the fin's root
+//! locus reports it; the rigid-body kind is the frequency-domain section path's).
 
 use faer::c64;
 
 use crate::aero::tabulated::{FrequencyDomainAero, TabulatedQ};
 use crate::aeroelastic::PistonQ;
 use crate::flutter::CrossingKind;
-use crate::flutter::pk::{ModeState, PkOptions, PkSolver, dominant_coordinate_names};
+use crate::flutter::pk::{ModeState, PkOptions, PkSolver, branch_labels};
 use crate::flutter::summary::{FlutterSummary, ModeHistory, UnsteadyFlutterError};
 use crate::linear_flutter::FlutterPoint;
 use crate::structure::modal::ModalModel;
@@ -97,14 +99,6 @@ pub enum PkMatchError {
     System {
         velocity_m_s: f64,
         source: SystemError,
-    },
-    #[error(
-        "at the sweep start {velocity_m_s} m/s only {oscillating} of {modes} roots oscillate (a rigid or statically divergent mode): p-k needs an oscillating root per mode; give the hinge a spring with --pitch-stiffness, start the sweep elsewhere, or use --method root-locus"
-    )]
-    NotOscillatoryAtStart {
-        velocity_m_s: f64,
-        oscillating: usize,
-        modes: usize,
     },
     #[error("p-k: {0}")]
     Pk(#[from] UnsteadyFlutterError),
@@ -207,15 +201,39 @@ impl Ctx<'_> {
         Ok((u, s))
     }
 
+    /// Whether `s` at `u` lies past the p-k neutral band (aerodynamically coupled and
+    /// `Re p > η σ`, [`crate::flutter::pk`]).
+    fn unstable(&self, u: f64, s: &ModeState) -> Result<bool, PkMatchError> {
+        if s.root.re <= 0.0 {
+            return Ok(false);
+        }
+        let aero = self.aero(u)?;
+        let mut solver = PkSolver::new(&self.modal, &aero, self.density, self.options)?;
+        let (coupled, sigma) = solver.aero_scale(u, s);
+        Ok(coupled && s.root.re > self.options.neutral_band * sigma)
+    }
+
+    /// The point of state `s` at `u`: flutter on an oscillating root, divergence on a real one
+    /// (as the fin's root locus, [`crate::linear_flutter`], whose fin rigid pitch is the fin's
+    /// own degree of freedom about its hinge).
     fn flutter_point(&self, u: f64, s: &ModeState, name: &str) -> FlutterPoint {
         let (mach, fp) = self.sys.flight_point(u);
+        let kind = if s.root.im > crate::flutter::pk::REAL_ROOT * s.root.norm() {
+            CrossingKind::Flutter
+        } else {
+            CrossingKind::Divergence
+        };
         FlutterPoint {
             velocity_m_s: u,
-            frequency_hz: s.root.im / std::f64::consts::TAU,
+            frequency_hz: if kind == CrossingKind::Flutter {
+                s.root.im / std::f64::consts::TAU
+            } else {
+                0.0
+            },
             dynamic_pressure_pa: fp.dynamic_pressure_pa,
             mach,
             mode: name.to_string(),
-            kind: CrossingKind::Flutter,
+            kind,
             unphysical_aero: self.sys.unphysical_aero(mach),
         }
     }
@@ -246,16 +264,15 @@ pub fn pk_match_point(
     let mut solver0 = PkSolver::new(&ctx.modal, &aero0, ctx.density, ctx.options)?;
     let mut states = match solver0.start_states(u0) {
         Ok(s) => s,
-        Err(UnsteadyFlutterError::NotOscillatory { mode }) => {
-            return Err(PkMatchError::NotOscillatoryAtStart {
-                velocity_m_s: u0,
-                oscillating: mode,
-                modes: n,
-            });
+        // A root that does not oscillate at the sweep start (a statically divergent free pitch,
+        // a rigid plunge): the in-vacuo modes assigned to the roots there, real ones included.
+        Err(UnsteadyFlutterError::NotOscillatory { .. }) => {
+            let vacuo = solver0.in_vacuo()?;
+            solver0.assigned_start_states(u0, &vacuo)?
         }
         Err(e) => return Err(e.into()),
     };
-    let names = dominant_coordinate_names(&ctx.modal, &states);
+    let names = branch_labels(&ctx.modal, &states).names;
     let mut out = PkMatchFlutter {
         flutter: Vec::new(),
         restabilizations: Vec::new(),
@@ -276,8 +293,8 @@ pub fn pk_match_point(
         pitch_stiffness_nm_per_rad: sys.pitch_stiffness_nm_per_rad,
     };
     for (j, s) in states.iter().enumerate() {
-        // The neutral band of the root locus's start check.
-        if s.root.re > 1e-8 * s.root.norm() {
+        // The neutral band of the root locus's start check, and the aerodynamic coupling.
+        if s.root.re > 1e-8 * s.root.norm() && ctx.unstable(u0, s)? {
             out.unstable_at_start
                 .push(ctx.flutter_point(u0, s, &out.names[j]));
         }
@@ -287,10 +304,13 @@ pub fn pk_match_point(
         let (u_lo, u) = (w[0], w[1]);
         for (j, lo) in states.iter_mut().enumerate() {
             let (s, row) = ctx.solve(u, lo)?;
-            if s.root.im > 0.0 && (lo.root.re > 0.0) != (s.root.re > 0.0) {
+            let destabilizing = s.root.re > 0.0;
+            // A sign change counts where the unstable side lies past the neutral band.
+            let unstable_side = if destabilizing { &s } else { &*lo };
+            let unstable_u = if destabilizing { u } else { u_lo };
+            if (lo.root.re > 0.0) != destabilizing && ctx.unstable(unstable_u, unstable_side)? {
                 let (uc, sc) = ctx.bisect(u_lo, u, &*lo)?;
                 let p = ctx.flutter_point(uc, &sc, &out.names[j]);
-                let destabilizing = s.root.re > 0.0;
                 if destabilizing {
                     out.summary
                         .onsets
@@ -299,7 +319,7 @@ pub fn pk_match_point(
                             velocity_m_s: uc,
                             frequency_hz: p.frequency_hz,
                             reduced_frequency: sc.k,
-                            kind: CrossingKind::Flutter,
+                            kind: p.kind,
                         });
                 }
                 match (p.unphysical_aero, destabilizing) {

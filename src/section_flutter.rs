@@ -450,7 +450,14 @@ impl SectionSystem {
                     })
                 };
                 let locus = root_locus(velocities_m_s, n, &names, system)?;
-                let options = CrossingOptions::default();
+                // A narrow neutral band and a tight bisection: the lag-state system's roots are
+                // all aerodynamically damped at U > 0 (only a free plunge's root sits at 0, at
+                // round-off), and the crossing is then Re λ = 0 to ~1e-8, as the p-k one.
+                let options = CrossingOptions {
+                    parameter_rel_tol: 1e-10,
+                    neutral_re_fraction: 1e-9,
+                    ..CrossingOptions::default()
+                };
                 let crossings = find_crossings(&locus, system, &options)?;
                 let rigid = |b: usize| self.modal.modes[b].kind == ModeKind::Rigid;
                 let classify = |mut c: Crossing| {

@@ -159,7 +159,7 @@ q_table = \"free_free_section.qtab\"
 reference_semichord_m = 1e0
 # The root locus's Roger lags, searched: the body-freedom flutter at k = 0.063 lies at the low
 # end of the default lags [0.05, 0.15, 0.4, 1.0], which put it 2.6 % low (157.3 m/s against the
-# 161.5 m/s of p-k and k); the searched lags give 161.53 m/s.
+# 161.54 m/s of p-k and k); the searched lags give 161.51 m/s.
 rfa_lags = \"auto\"
 
 [flight]
@@ -255,7 +255,7 @@ fn pk_k_and_root_locus_agree_on_the_free_free_flutter_point() {
     // p-k and k solve the same harmonic equation at g = 0: equal to their bisection tolerance.
     assert!((a.velocity_m_s - b.velocity_m_s).abs() <= 1e-6 * a.velocity_m_s);
     assert!((a.frequency_hz - b.frequency_hz).abs() <= 1e-6 * a.frequency_hz);
-    // The root locus on Roger's fit with searched lags: within 0.5 % (measured 0.01 %).
+    // The root locus on Roger's fit with searched lags: within 0.5 % (measured 0.02 %).
     assert!((a.velocity_m_s - c.velocity_m_s).abs() <= 5e-3 * a.velocity_m_s);
     assert!((a.frequency_hz - c.frequency_hz).abs() <= 5e-3 * a.frequency_hz);
     // Every point carries its branch's name; nothing is unstable at the sweep start.

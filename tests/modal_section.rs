@@ -257,7 +257,13 @@ fn modal_model_errors_name_the_key_and_the_file_through_the_binary() {
         "10",
     ]);
     assert!(e.contains("--pitch-stiffness"), "{e}");
-    // Piston-theory subcommands refuse a modal model clearly.
-    let e = failure(&["modes", &example("modal_section.toml")]);
-    assert!(e.contains("modal model"), "{e}");
+    // `modes` lists a modal model's coupled modes since issue 19 (tests/section_divergence.rs);
+    // the hinge spring override is refused there too.
+    let e = failure(&[
+        "modes",
+        &example("modal_section.toml"),
+        "--pitch-stiffness",
+        "10",
+    ]);
+    assert!(e.contains("--pitch-stiffness"), "{e}");
 }

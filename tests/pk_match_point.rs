@@ -124,10 +124,11 @@ fn pk_reports_a_branch_unstable_at_the_sweep_start_like_the_root_locus() {
 }
 
 #[test]
-fn pk_refuses_a_free_pitch_that_does_not_oscillate_at_the_sweep_start() {
+fn pk_reports_a_statically_divergent_free_pitch_at_the_sweep_start_like_the_root_locus() {
     // Hinge at 95 % chord: the aerodynamic pitch stiffness is negative, the free pitch diverges
-    // statically (the root locus reports it unstable at the start, a real root), and p-k has
-    // no oscillating root to follow.
+    // statically (a real root, unstable from the sweep start). The root locus reports it, and
+    // p-k (issue 19: real roots with the quasi-steady aerodynamics, exact for piston theory)
+    // reports the same branch with the same kind instead of refusing.
     let p = edited_example(
         "pk_aft_hinge",
         "hinge_chord_fraction = 0.25",
@@ -135,11 +136,13 @@ fn pk_refuses_a_free_pitch_that_does_not_oscillate_at_the_sweep_start() {
     );
     let rl = json(&["flutter", &p, "--json"]);
     assert_eq!(rl["unstable_at_sweep_start"][0]["kind"], "divergence");
-    let e = failure(&["flutter", &p, "--method", "pk"]);
+    let pk = json(&["flutter", &p, "--method", "pk", "--json"]);
+    let s = pk["unstable_at_sweep_start"].as_array().unwrap();
     assert!(
-        e.contains("only 4 of 5 roots oscillate")
-            && e.contains("--pitch-stiffness")
-            && e.contains("root-locus"),
-        "{e}"
+        s.iter()
+            .any(|p| p["kind"] == "divergence"
+                && p["mode"] == rl["unstable_at_sweep_start"][0]["mode"]),
+        "p-k {s:?} vs root locus {}",
+        rl["unstable_at_sweep_start"]
     );
 }

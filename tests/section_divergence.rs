@@ -33,7 +33,7 @@ fn of_kind<'a>(v: &'a Value, kind: &str) -> Vec<&'a Value> {
 fn divergence_of_the_typical_section_matches_the_closed_form_by_every_method() {
     let ud = divergence_closed_form();
     for model in ["typical_section.toml", "modal_section.toml"] {
-        for (method, tol) in [("pk", 1e-7), ("k", 1e-5), ("root-locus", 1e-4)] {
+        for (method, tol) in [("pk", 1e-8), ("k", 1e-7), ("root-locus", 1e-7)] {
             let v = json(&["flutter", &example(model), "--method", method, "--json"]);
             let d = of_kind(&v, "divergence");
             assert_eq!(d.len(), 1, "{model} {method}: {v}");

@@ -75,7 +75,13 @@ pub fn static_instabilities(
     };
     let names: Vec<String> = model.modes.iter().map(|m| m.description.clone()).collect();
     let locus = root_locus(velocities_m_s, n, &names, system)?;
-    let options = CrossingOptions::default();
+    // A narrow band and a tight bisection, as the section root locus: the crossing is
+    // `det(K − q Q^R(0)) = 0` to ~1e-8.
+    let options = CrossingOptions {
+        parameter_rel_tol: 1e-10,
+        neutral_re_fraction: 1e-9,
+        ..CrossingOptions::default()
+    };
     let rigid = |b: usize| model.modes[b].kind == ModeKind::Rigid;
     let classify = |mut c: Crossing| {
         if rigid(c.branch) {
