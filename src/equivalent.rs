@@ -53,8 +53,12 @@ pub struct EquivalentPoint {
     pub dc_percent: f64,
     pub spring: Spring,
     pub stiffness_nm_per_rad: f64,
-    /// Lowest flutter (or divergence) velocity in the model's sweep, m/s; `None` if none.
+    /// Lowest flutter (or divergence) velocity in the model's sweep, m/s; `None` if none, and
+    /// when the system is already unstable at the sweep's first velocity (see below).
     pub flutter_velocity_m_s: Option<f64>,
+    /// The sweep's first velocity when the system is already unstable there (the crossing lies
+    /// below the sweep), m/s.
+    pub unstable_at_sweep_start_m_s: Option<f64>,
     pub frequency_hz: Option<f64>,
     /// The steady-state `Σ P/V` behind the spring, Pa/m³.
     pub p_over_v_sum_pa_m3: f64,
@@ -92,13 +96,19 @@ pub fn equivalent_boundary(
         };
         let k = n * ad * ad * s;
         let f = linear_flutter(&sys.with_modal_pitch_spring(k), velocities_m_s)?;
-        let first = f.unstable_at_start.first().or(f.flutter.first());
+        let start = f.unstable_at_start.first();
+        let first = if start.is_some() {
+            None
+        } else {
+            f.flutter.first()
+        };
         out.push(EquivalentPoint {
             dc_percent: crate::boundary::percent(dc),
             spring,
             stiffness_nm_per_rad: k,
             flutter_velocity_m_s: first.map(|p| p.velocity_m_s),
-            frequency_hz: first.map(|p| p.frequency_hz),
+            unstable_at_sweep_start_m_s: start.map(|p| p.velocity_m_s),
+            frequency_hz: first.or(start).map(|p| p.frequency_hz),
             p_over_v_sum_pa_m3: s,
             reference_velocity_m_s: velocity_m_s,
         });

@@ -92,6 +92,25 @@ fn a_search_that_starts_above_the_boundary_is_flagged_and_exits_non_zero() {
     assert_eq!(d["unstable_from_m_s"], 560.0);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("1 of 1 boundaries unresolved"), "{err}");
+    // The equivalent system's linear flutter, likewise: no plain number at the sweep start.
+    let late = edited_example(
+        "outcomes_late",
+        "velocity_min_m_s = 380.0",
+        "velocity_min_m_s = 560.0",
+    );
+    let v = json(&[
+        "equivalent",
+        &late,
+        "--dc",
+        "40",
+        "--velocity",
+        "500",
+        "--json",
+    ]);
+    for p in v["boundary"].as_array().unwrap() {
+        assert!(p["flutter_velocity_m_s"].is_null(), "{p}");
+        assert_eq!(p["unstable_at_sweep_start_m_s"], 560.0, "{p}");
+    }
 }
 
 #[test]

@@ -154,15 +154,16 @@ fn write_outputs(
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.6}"));
     let mut text = String::from(
-        "dc_percent,spring,stiffness_nm_per_rad,flutter_velocity_m_s,frequency_hz,p_over_v_sum_pa_m3,reference_velocity_m_s\n",
+        "dc_percent,spring,stiffness_nm_per_rad,flutter_velocity_m_s,unstable_at_sweep_start_m_s,frequency_hz,p_over_v_sum_pa_m3,reference_velocity_m_s\n",
     );
     for p in s.boundary {
         text.push_str(&format!(
-            "{},{},{:.6},{},{},{:.6e},{}\n",
+            "{},{},{:.6},{},{},{},{:.6e},{}\n",
             p.dc_percent,
             spring_name(p.spring),
             p.stiffness_nm_per_rad,
             opt(p.flutter_velocity_m_s),
+            opt(p.unstable_at_sweep_start_m_s),
             opt(p.frequency_hz),
             p.p_over_v_sum_pa_m3,
             p.reference_velocity_m_s
@@ -303,8 +304,11 @@ fn print_human(s: &Summary) {
             p.dc_percent,
             spring_name(p.spring),
             p.stiffness_nm_per_rad,
-            p.flutter_velocity_m_s
-                .map_or("none".into(), |u| format!("{u:.1}")),
+            match (p.flutter_velocity_m_s, p.unstable_at_sweep_start_m_s) {
+                (Some(u), _) => format!("{u:.1}"),
+                (None, Some(u)) => format!("< {u:.1} (unstable at the sweep start)"),
+                (None, None) => "none".into(),
+            },
             p.frequency_hz.map_or("-".into(), |f| format!("{f:.1}"))
         );
     }
