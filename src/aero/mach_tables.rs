@@ -39,6 +39,7 @@ use super::mach_rfa::MachOutOfRange;
 use super::tabulated::{
     FrequencyDomainAero, QtabLines, TabulatedError, TabulatedQ, parse_k_blocks, read_qtab,
 };
+use crate::model::limits::MAX_TABLE_MACHS;
 
 /// `Q(ik)` tables at strictly increasing Mach numbers over the same modes, semichord and
 /// reduced frequencies.
@@ -176,21 +177,28 @@ impl MachTables {
                 return Self::checked(source, vec![TabulatedQ::parse(text, source)?]);
             }
             "2" => {}
-            other => {
-                return Err(q.err(
-                    ln,
-                    format!("unsupported format version `{other}` (expected 1 or 2)"),
-                ));
+            _ => {
+                return Err(q.err(ln, "unsupported format version (allowed: 1 or 2)".into()));
             }
         }
         let (b, n) = q.semichord_and_modes()?;
         let mut tables = Vec::new();
-        while let Some((ln, l)) = q.lines.next() {
+        while let Some(&(ln, l)) = q.lines.peek() {
+            if l == "end" {
+                break;
+            }
+            q.lines.next();
             let mut it = l.split_whitespace();
             if it.next() != Some("mach") {
                 return Err(q.err(
                     ln,
-                    format!("expected `mach <value>` to start a Mach block, found `{l}`"),
+                    "expected `mach <value>` to start a Mach block or `end` (this line does not start with `mach`)".into(),
+                ));
+            }
+            if tables.len() == MAX_TABLE_MACHS {
+                return Err(q.err(
+                    ln,
+                    format!("more than {MAX_TABLE_MACHS} Mach blocks (the limit)"),
                 ));
             }
             let v = it
@@ -203,6 +211,7 @@ impl MachTables {
         if tables.is_empty() {
             return Err(q.err(0, "no `mach` block".into()));
         }
+        q.end()?;
         Self::checked(source, tables)
     }
 
@@ -218,6 +227,7 @@ impl MachTables {
             let _ = writeln!(s, "mach {:e}", t.mach());
             t.write_k_blocks(&mut s);
         }
+        let _ = writeln!(s, "end");
         s
     }
 }
@@ -377,10 +387,10 @@ mod tests {
         let e = MachTables::new(vec![table(1.6), other_k]).unwrap_err();
         assert!(e.to_string().contains("reduced frequencies differ"), "{e}");
         // Version 1 with a second Mach block is pointed at version 2.
-        let v1 = format!("{}mach 2\nk 0\n", table(1.6).to_text());
+        let v1 = table(1.6).to_text().replace("end\n", "mach 2\nk 0\nend\n");
         let e = MachTables::parse(&v1, "v1.qtab").unwrap_err();
         assert!(e.to_string().contains("version 2"), "{e}");
         let e = MachTables::parse("pneuflutter-q-table 3\n", "v3.qtab").unwrap_err();
-        assert!(e.to_string().contains("expected 1 or 2"), "{e}");
+        assert!(e.to_string().contains("allowed: 1 or 2"), "{e}");
     }
 }

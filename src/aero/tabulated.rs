@@ -37,6 +37,10 @@ use std::path::Path;
 use faer::{Mat, c64};
 
 use crate::aeroelastic::PistonQ;
+use crate::model::limits::{
+    MACH_REASON, MAX_MACH, MAX_MODES, MAX_TABLE_FILE_BYTES, MAX_TABLE_FREQUENCIES, num,
+    read_text_file,
+};
 
 /// Frequency-domain generalized aerodynamic forces `Q(ik)` (Eq 4), as the flutter methods need
 /// them. Implemented by [`TabulatedQ`] and by the analytic [`super::theodorsen::TheodorsenSection`].
@@ -78,10 +82,12 @@ pub enum TabulatedError {
         line: usize,
         message: String,
     },
-    #[error("{file}: the first reduced frequency must be k = 0 (got k = {first_k})")]
+    #[error("{file}: the first reduced frequency must be k = 0 (got k = {})", num(*.first_k))]
     MissingZeroFrequency { file: String, first_k: f64 },
     #[error(
-        "{file}: reduced frequencies must be strictly increasing: k[{index}] = {k} follows {previous} (unsorted or duplicate)"
+        "{file}: reduced frequencies must be strictly increasing: k[{index}] = {} follows {} (unsorted or duplicate)",
+        num(*.k),
+        num(*.previous)
     )]
     NotIncreasing {
         file: String,
@@ -89,7 +95,7 @@ pub enum TabulatedError {
         previous: f64,
         k: f64,
     },
-    #[error("{file}: matrix at k = {k} is {rows} × {cols}, expected {expected} × {expected}")]
+    #[error("{file}: matrix at k = {} is {rows} × {cols}, expected {expected} × {expected}", num(*.k))]
     Shape {
         file: String,
         k: f64,
@@ -97,7 +103,7 @@ pub enum TabulatedError {
         cols: usize,
         expected: usize,
     },
-    #[error("{file}: entry ({row}, {col}) at k = {k} is not finite")]
+    #[error("{file}: entry ({row}, {col}) at k = {} is not finite", num(*.k))]
     NonFinite {
         file: String,
         k: f64,
@@ -107,7 +113,9 @@ pub enum TabulatedError {
     #[error("{file}: at least two reduced frequencies are required (got {count})")]
     TooFewFrequencies { file: String, count: usize },
     #[error(
-        "{file}: Mach numbers must be strictly increasing: Mach block {index} has mach = {mach} after {previous} (unsorted or duplicate)"
+        "{file}: Mach numbers must be strictly increasing: Mach block {index} has mach = {} after {} (unsorted or duplicate)",
+        num(*.mach),
+        num(*.previous)
     )]
     UnsortedMach {
         file: String,
@@ -115,18 +123,27 @@ pub enum TabulatedError {
         previous: f64,
         mach: f64,
     },
-    #[error("{file}: the Mach {mach} block does not match the first: {message}")]
+    #[error("{file}: the Mach {} block does not match the first: {message}", num(*.mach))]
     Mismatch {
         file: String,
         mach: f64,
         message: String,
     },
-    #[error("{file}: {what} must be positive and finite (got {value})")]
+    #[error("{file}: {what} must be positive and finite (got {})", num(*.value))]
     InvalidScalar {
         file: String,
         what: &'static str,
         value: f64,
     },
+    #[error("{file}: {what} = {} is out of range (allowed: {allowed})", num(*.value))]
+    OutOfRange {
+        file: String,
+        what: &'static str,
+        value: f64,
+        allowed: String,
+    },
+    #[error("{file}: {message}")]
+    Limit { file: String, message: String },
 }
 
 /// `Q(ik)` tabulated at increasing reduced frequencies, with a natural cubic spline per entry.
@@ -192,11 +209,12 @@ impl TabulatedQ {
                 value: b,
             });
         }
-        if !(mach.is_finite() && mach >= 0.0) {
-            return Err(TabulatedError::InvalidScalar {
+        if !(mach.is_finite() && (0.0..=MAX_MACH).contains(&mach)) {
+            return Err(TabulatedError::OutOfRange {
                 file: src(),
                 what: "mach",
                 value: mach,
+                allowed: format!("0 (incompressible) to {MAX_MACH}: {MACH_REASON}"),
             });
         }
         if k.len() < 2 || q.len() != k.len() {
@@ -290,24 +308,23 @@ impl TabulatedQ {
         let mut q = QtabLines::new(text, source);
         let (ln, tag) = q.header("pneuflutter-q-table")?;
         if tag != "1" {
-            return Err(q.err(
-                ln,
-                format!("unsupported format version `{tag}` (expected 1)"),
-            ));
+            return Err(q.err(ln, "unsupported format version (allowed: 1)".into()));
         }
         let (ln, v) = q.header("mach")?;
         let mach = q.number(ln, &v, "mach")?;
         let (b, n) = q.semichord_and_modes()?;
         let (ks, mats) = parse_k_blocks(&mut q.lines, n, source)?;
-        if let Some((ln, l)) = q.lines.next() {
+        if let Some(&(ln, l)) = q.lines.peek()
+            && l != "end"
+        {
             return Err(q.err(
                 ln,
-                format!(
-                    "expected `k <value>` to start a block, found `{l}` (several Mach numbers need format version 2)"
-                ),
+                "expected `k <value>` to start a block or `end` (several Mach numbers need format version 2)".into(),
             ));
         }
-        Self::build(source, mach, b, ks, &mats)
+        let table = Self::build(source, mach, b, ks, &mats)?;
+        q.end()?;
+        Ok(table)
     }
 
     /// The table in the file format of the module docs (round-trips through [`Self::parse`]).
@@ -318,6 +335,7 @@ impl TabulatedQ {
         let _ = writeln!(s, "semichord_m {:e}", self.reference_semichord_m);
         let _ = writeln!(s, "modes {}", self.n);
         self.write_k_blocks(&mut s);
+        let _ = writeln!(s, "end");
         s
     }
 
@@ -339,10 +357,11 @@ impl TabulatedQ {
 /// The text of a `.qtab` file and its name for error messages.
 pub(crate) fn read_qtab(path: &Path) -> Result<(String, String), TabulatedError> {
     let source = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| TabulatedError::Io {
-        file: source.clone(),
-        message: e.to_string(),
-    })?;
+    let text =
+        read_text_file(path, MAX_TABLE_FILE_BYTES).map_err(|message| TabulatedError::Io {
+            file: source.clone(),
+            message,
+        })?;
     Ok((text, source))
 }
 
@@ -381,7 +400,10 @@ impl<'a> QtabLines<'a> {
             Some((ln, l)) => {
                 let mut it = l.split_whitespace();
                 if it.next() != Some(key) {
-                    return Err(self.err(ln, format!("expected `{key} <value>`, found `{l}`")));
+                    return Err(self.err(
+                        ln,
+                        format!("expected `{key} <value>` (this line does not start with `{key}`)"),
+                    ));
                 }
                 let v = it
                     .next()
@@ -394,7 +416,7 @@ impl<'a> QtabLines<'a> {
 
     pub(crate) fn number(&self, ln: usize, v: &str, what: &str) -> Result<f64, TabulatedError> {
         v.parse::<f64>()
-            .map_err(|_| self.err(ln, format!("{what}: `{v}` is not a number")))
+            .map_err(|_| self.err(ln, format!("{what}: the value is not a number")))
     }
 
     /// The `semichord_m` and `modes` header lines.
@@ -406,8 +428,37 @@ impl<'a> QtabLines<'a> {
             .parse()
             .ok()
             .filter(|&n| n > 0)
-            .ok_or_else(|| self.err(ln, format!("modes: `{v}` is not a positive integer")))?;
+            .ok_or_else(|| self.err(ln, "modes: the value is not a positive integer".into()))?;
+        if n > MAX_MODES {
+            return Err(self.err(
+                ln,
+                format!("modes = {n}: the limit is {MAX_MODES} (the modal models' limit)"),
+            ));
+        }
         Ok((b, n))
+    }
+
+    /// The closing `end` line, and nothing after it.
+    pub(crate) fn end(&mut self) -> Result<(), TabulatedError> {
+        match self.lines.next() {
+            Some((_, "end")) => {}
+            Some((ln, _)) => {
+                return Err(self.err(
+                    ln,
+                    "expected `k <value>` to start a block, `mach <value>` (format version 2) or `end`".into(),
+                ));
+            }
+            None => {
+                return Err(TabulatedError::Limit {
+                    file: self.source.to_string(),
+                    message: "the file ends without its closing `end` line, so it may be truncated (tables written by pneuflutter before the `end` line was added lack it: check that the table is complete, then append a line `end`)".into(),
+                });
+            }
+        }
+        if let Some((ln, _)) = self.lines.next() {
+            return Err(self.err(ln, "text after the closing `end` line".into()));
+        }
+        Ok(())
     }
 }
 
@@ -428,12 +479,12 @@ where
     };
     let num = |ln: usize, v: &str, what: &str| -> Result<f64, TabulatedError> {
         v.parse::<f64>()
-            .map_err(|_| perr(ln, format!("{what}: `{v}` is not a number")))
+            .map_err(|_| perr(ln, format!("{what}: the value is not a number")))
     };
     let mut ks = Vec::new();
     let mut mats = Vec::new();
     while let Some(&(ln, l)) = lines.peek() {
-        if l.split_whitespace().next() == Some("mach") {
+        if matches!(l.split_whitespace().next(), Some("mach" | "end")) {
             break;
         }
         lines.next();
@@ -441,7 +492,15 @@ where
         if it.next() != Some("k") {
             return Err(perr(
                 ln,
-                format!("expected `k <value>` to start a block, found `{l}`"),
+                "expected `k <value>` to start a block (this line does not start with `k`)".into(),
+            ));
+        }
+        if ks.len() == MAX_TABLE_FREQUENCIES {
+            return Err(perr(
+                ln,
+                format!(
+                    "more than {MAX_TABLE_FREQUENCIES} reduced frequencies (the limit: the spline and the flutter methods need far fewer)"
+                ),
             ));
         }
         let kv = it
@@ -452,7 +511,10 @@ where
         for row in 0..n {
             let (rln, rl) = match lines.peek() {
                 Some(&(rln, rl))
-                    if !rl.starts_with("k ") && rl != "k" && !rl.starts_with("mach") =>
+                    if !rl.starts_with("k ")
+                        && rl != "k"
+                        && !rl.starts_with("mach")
+                        && rl != "end" =>
                 {
                     (rln, rl)
                 }
@@ -667,7 +729,7 @@ mod tests {
     }
 
     const GOOD: &str = "# test\npneuflutter-q-table 1\nmach 0.5\nsemichord_m 0.1\nmodes 1\n\
-                        k 0\n1 0\nk 0.5 # second\n2 1\n";
+                        k 0\n1 0\nk 0.5 # second\n2 1\nend\n";
 
     #[test]
     fn reader_accepts_comments_and_reports_bad_tables_by_file_and_entry() {
@@ -704,5 +766,59 @@ mod tests {
         ));
         let err = TabulatedQ::read(Path::new("/nonexistent/q.qtab")).unwrap_err();
         assert!(matches!(err, TabulatedError::Io { .. }));
+    }
+
+    /// A table that stops at a k-block boundary (truncated), has text after `end`, another
+    /// format tag, a Mach outside 0-10 or too many modes is refused; the messages describe the
+    /// file and the line, never their content.
+    #[test]
+    fn truncated_or_out_of_range_tables_are_refused_without_echoing_the_file() {
+        let e = TabulatedQ::parse(&GOOD.replace("end\n", ""), "t.qtab").unwrap_err();
+        assert!(
+            matches!(&e, TabulatedError::Limit { message, .. } if message.contains("`end`") && message.contains("truncated")),
+            "{e}"
+        );
+        let truncated = GOOD.replace("k 0.5 # second\n2 1\n", "");
+        assert!(TabulatedQ::parse(&truncated, "t.qtab").is_err());
+        let e = TabulatedQ::parse(&format!("{GOOD}k 1\n3 3\n"), "t.qtab").unwrap_err();
+        assert!(e.to_string().contains("after the closing `end`"), "{e}");
+        for mach in ["1e9", "10.5", "-1"] {
+            let e = TabulatedQ::parse(&GOOD.replace("mach 0.5", &format!("mach {mach}")), "m.qtab")
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("mach") && e.contains("0 (incompressible) to 10"),
+                "{e}"
+            );
+        }
+        assert!(TabulatedQ::parse(&GOOD.replace("mach 0.5", "mach 0"), "m.qtab").is_ok());
+        let e = TabulatedQ::parse(
+            &GOOD.replace("modes 1", "modes 9223372036854775807"),
+            "n.qtab",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("limit is 50"), "{e}");
+        let secret = "root:$6$secret-hash:19000:0:99999:7:::\n";
+        for text in [secret.to_string(), GOOD.replace("k 0.5 # second", secret)] {
+            let e = TabulatedQ::parse(&text, "s.qtab").unwrap_err().to_string();
+            assert!(!e.contains("secret") && !e.contains("root"), "{e}");
+        }
+        // The writer closes the table, and what it writes reads back.
+        let t = TabulatedQ::parse(GOOD, "a.qtab").unwrap();
+        assert!(t.to_text().ends_with("end\n"));
+        assert_eq!(TabulatedQ::parse(&t.to_text(), "rt.qtab").unwrap(), t);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn only_a_regular_file_of_bounded_size_is_read() {
+        let e = TabulatedQ::read(Path::new("/dev/zero"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("/dev/zero") && e.contains("not a regular file"),
+            "{e}"
+        );
     }
 }

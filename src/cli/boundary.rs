@@ -216,6 +216,7 @@ pub(crate) fn duty_cycles(list: Option<&Vec<f64>>) -> Result<Vec<f64>> {
     if dcs.is_empty() {
         anyhow::bail!("--dc: allowed is a comma-separated list of duty cycles, percent");
     }
+    super::check_distinct_duty_cycles(&dcs)?;
     for &d in &dcs {
         if !(d.is_finite() && (-100.0..=100.0).contains(&d)) {
             anyhow::bail!(
@@ -361,6 +362,8 @@ pub fn run(a: Args) -> Result<()> {
     let (coarse, fine) = (a.steps[0], a.steps[1]);
     let start = a.velocity_start.unwrap_or(model.analysis.velocity_min_m_s);
     let max = a.velocity_max.unwrap_or(model.analysis.velocity_max_m_s);
+    super::check_run_length(duration, dt)?;
+    super::check_sweep((start, max), (coarse, fine), &model)?;
     let cases: Vec<bool> = if a.both_friction {
         vec![false, true]
     } else {

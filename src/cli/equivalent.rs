@@ -73,6 +73,10 @@ pub fn run(a: Args) -> Result<()> {
     if !u_ref.is_finite() {
         anyhow::bail!("--velocity {u_ref}: allowed is a finite supersonic velocity, m/s");
     }
+    super::check_velocity("--velocity", u_ref, &model)?;
+    if let Some(u) = a.velocity_start {
+        super::check_velocity("--velocity-start", u, &model)?;
+    }
     let sys = AeroelasticSystem::build(&model, Some(0.0))
         .with_context(|| format!("{}: cannot build the aeroelastic system", a.model.display()))?;
     let velocities = default_velocities(&sys);

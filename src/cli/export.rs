@@ -63,6 +63,10 @@ struct Metadata<'a> {
 pub fn run(a: Args) -> Result<()> {
     let model = super::load_model(&a.model)?;
     super::check_pitch_stiffness(a.pitch_stiffness)?;
+    super::check_velocity("--velocity", a.velocity, &model)?;
+    for &u in a.table_velocities.iter().flatten() {
+        super::check_velocity("--table-velocities", u, &model)?;
+    }
     let sound = model.flight.atmosphere.speed_of_sound_m_s;
     if !(a.velocity.is_finite() && a.velocity > sound) {
         anyhow::bail!(

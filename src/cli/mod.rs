@@ -2,7 +2,11 @@
 //! on stdout (and nothing else there), `--out DIR` writes CSV tables, plots and `summary.json`.
 
 use anyhow::Result;
-use clap::{Parser, Subcommand};
+use clap::{Arg, CommandFactory, FromArgMatches, Parser, Subcommand};
+use pneuflutter::model::limits::{
+    MACH_REASON, MAX_MACH, MAX_PITCH_STIFFNESS, MAX_SWEEP_STEPS, MAX_VELOCITY_POINTS,
+    PITCH_STIFFNESS_REASON, SWEEP_STEPS_REASON, VELOCITY_POINTS_REASON, num,
+};
 
 mod atmosphere;
 mod boundary;
@@ -47,7 +51,10 @@ enum Command {
 }
 
 pub fn run() -> Result<()> {
-    let cli = Cli::parse();
+    let matches = Cli::command()
+        .mut_subcommands(|c| c.mut_args(hardened))
+        .get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     match cli.command {
         Command::Atmosphere(a) => atmosphere::run(a),
         Command::Modes(a) => modes::run(a),
@@ -68,9 +75,163 @@ pub(crate) fn load_model(path: &std::path::Path) -> Result<pneuflutter::model::M
 /// A hinge spring given on the command line must be finite and non-negative.
 pub(crate) fn check_pitch_stiffness(k: Option<f64>) -> Result<()> {
     match k {
-        Some(k) if !(k.is_finite() && k >= 0.0) => {
-            anyhow::bail!("--pitch-stiffness {k}: allowed is a finite stiffness ≥ 0 N·m/rad")
+        Some(k) if !(k.is_finite() && (0.0..=MAX_PITCH_STIFFNESS).contains(&k)) => {
+            anyhow::bail!(
+                "--pitch-stiffness {}: allowed is a stiffness from 0 to {} N·m/rad ({PITCH_STIFFNESS_REASON})",
+                num(k),
+                num(MAX_PITCH_STIFFNESS)
+            )
         }
         _ => Ok(()),
     }
+}
+
+/// The flag policy of every subcommand, applied here in one place: a number flag takes a
+/// negative number as its value (`--velocity -1` is a value, refused by its range check, not an
+/// unknown flag `-1`); a real-number flag is finite (`nan`, `inf` are refused when parsed, with
+/// the flag's name); `--velocity-points` and `--pitch-stiffness` are bounded
+/// ([`VELOCITY_POINTS_REASON`], [`PITCH_STIFFNESS_REASON`]).
+fn hardened(arg: Arg) -> Arg {
+    use std::any::TypeId;
+    if !arg.get_action().takes_values() {
+        return arg;
+    }
+    let ty = arg.get_value_parser().type_id();
+    let numeric = [
+        TypeId::of::<f64>(),
+        TypeId::of::<usize>(),
+        TypeId::of::<u64>(),
+        TypeId::of::<i64>(),
+    ]
+    .iter()
+    .any(|t| ty == *t);
+    if !numeric {
+        return arg;
+    }
+    let arg = arg.allow_negative_numbers(true);
+    match arg.get_id().as_str() {
+        "velocity_points" if ty == TypeId::of::<usize>() => arg.value_parser(velocity_points),
+        "pitch_stiffness" if ty == TypeId::of::<f64>() => arg.value_parser(pitch_stiffness),
+        _ if ty == TypeId::of::<f64>() => arg.value_parser(finite),
+        _ => arg,
+    }
+}
+
+/// A finite real number.
+fn finite(s: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|_| "not a number".to_string())?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err("allowed is a finite number".into())
+    }
+}
+
+/// A number of sweep velocities, 3 to [`MAX_VELOCITY_POINTS`].
+fn velocity_points(s: &str) -> Result<usize, String> {
+    let n: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| "not a non-negative integer".to_string())?;
+    if (3..=MAX_VELOCITY_POINTS).contains(&n) {
+        Ok(n)
+    } else {
+        Err(format!(
+            "allowed is an integer from 3 to {MAX_VELOCITY_POINTS} ({VELOCITY_POINTS_REASON})"
+        ))
+    }
+}
+
+/// A hinge spring, 0 to [`MAX_PITCH_STIFFNESS`] N·m/rad.
+fn pitch_stiffness(s: &str) -> Result<f64, String> {
+    let k = finite(s)?;
+    if (0.0..=MAX_PITCH_STIFFNESS).contains(&k) {
+        Ok(k)
+    } else {
+        Err(format!(
+            "allowed is a stiffness from 0 to {} N·m/rad ({PITCH_STIFFNESS_REASON})",
+            num(MAX_PITCH_STIFFNESS)
+        ))
+    }
+}
+
+/// The run length of a time simulation, checked before anything is allocated: finite and
+/// positive, at most [`pneuflutter::model::limits::MAX_TIME_STEPS`] steps.
+pub(crate) fn check_run_length(duration_s: f64, time_step_s: f64) -> Result<usize> {
+    pneuflutter::model::limits::time_steps(duration_s, time_step_s, ("--duration", "--dt"))
+        .map_err(anyhow::Error::msg)
+}
+
+/// A velocity flag at the model's altitude: finite, > 0 and at most Mach [`MAX_MACH`].
+pub(crate) fn check_velocity(flag: &str, v: f64, model: &pneuflutter::model::Model) -> Result<()> {
+    let limit = (MAX_MACH * model.flight.atmosphere.speed_of_sound_m_s).floor();
+    if !(v.is_finite() && v > 0.0 && v <= limit) {
+        anyhow::bail!(
+            "{flag} {}: allowed is a velocity > 0 and ≤ {} m/s (Mach {MAX_MACH} at the model's altitude: {MACH_REASON})",
+            num(v),
+            num(limit)
+        );
+    }
+    Ok(())
+}
+
+/// The velocity range and the coarse and fine steps of a boundary search: the velocities
+/// checked by [`check_velocity`], the range increasing, the steps finite and positive, the
+/// fine no longer than the coarse, and at most [`MAX_SWEEP_STEPS`] steps of either kind.
+pub(crate) fn check_sweep(
+    (start, max): (f64, f64),
+    (coarse, fine): (f64, f64),
+    model: &pneuflutter::model::Model,
+) -> Result<()> {
+    check_velocity("--velocity-start", start, model)?;
+    check_velocity("--velocity-max", max, model)?;
+    if max <= start {
+        anyhow::bail!(
+            "--velocity-max {}: allowed is a velocity above the start {} m/s",
+            num(max),
+            num(start)
+        );
+    }
+    for (what, step) in [("coarse", coarse), ("fine", fine)] {
+        if !(step.is_finite() && step > 0.0) {
+            anyhow::bail!(
+                "--steps: the {what} step {}: allowed is a finite step > 0 m/s",
+                num(step)
+            );
+        }
+    }
+    if fine > coarse {
+        anyhow::bail!(
+            "--steps {},{}: allowed is a fine step no longer than the coarse one",
+            num(coarse),
+            num(fine)
+        );
+    }
+    let (n_coarse, n_fine) = ((max - start) / coarse, coarse / fine);
+    if n_coarse > MAX_SWEEP_STEPS || n_fine > MAX_SWEEP_STEPS {
+        anyhow::bail!(
+            "--steps {},{}: {} coarse steps over {}-{} m/s and {} fine steps per coarse step; the limit is {} of each ({SWEEP_STEPS_REASON})",
+            num(coarse),
+            num(fine),
+            num(n_coarse.ceil()),
+            num(start),
+            num(max),
+            num(n_fine.ceil()),
+            num(MAX_SWEEP_STEPS)
+        );
+    }
+    Ok(())
+}
+
+/// A list of duty cycles given twice is refused: each would be computed again.
+pub(crate) fn check_distinct_duty_cycles(dcs: &[f64]) -> Result<()> {
+    for (i, d) in dcs.iter().enumerate() {
+        if dcs[..i].contains(d) {
+            anyhow::bail!(
+                "--dc {}: the duty cycle is given twice; allowed is a list of distinct duty cycles",
+                num(*d)
+            );
+        }
+    }
+    Ok(())
 }

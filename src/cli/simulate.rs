@@ -156,6 +156,8 @@ pub fn run(a: Args) -> Result<()> {
     let dc = a.dc.unwrap_or(100.0 * spec.duty_cycle);
     let duration = a.duration.unwrap_or(model.analysis.duration_s);
     let dt = a.dt.unwrap_or(model.analysis.time_step_s);
+    super::check_run_length(duration, dt)?;
+    super::check_velocity("--velocity", a.velocity, &model)?;
     check(&a, dc, duration, dt)?;
     let sys = AeroelasticSystem::build(&model, Some(0.0))
         .with_context(|| format!("{}: cannot build the aeroelastic system", a.model.display()))?;

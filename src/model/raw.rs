@@ -130,7 +130,7 @@ pub struct RawPlate {
     pub material: RawMaterial,
     /// Edge conditions, each "clamped", "simply_supported" or "free":
     /// [leading (x = 0), trailing (x = a), root (y = 0), tip (y = b)].
-    pub edges: [String; 4],
+    pub edges: Vec<String>,
     pub mesh_x: usize,
     pub mesh_y: usize,
     pub modes: usize,

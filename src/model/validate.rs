@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use faer::Mat;
 
 use super::error::ModelError;
+use super::limits::*;
 use super::raw::*;
 use super::spec::*;
 use crate::aero::mach_tables::MachTables;
@@ -16,18 +17,53 @@ use crate::pneumatic::PneumaticOptions;
 
 /// Read, parse and validate a model file.
 pub fn load(path: &Path) -> Result<Model, ModelError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Read {
+    let text = read_text_file(path, MAX_MODEL_FILE_BYTES).map_err(|reason| ModelError::Read {
         file: path.to_owned(),
-        source,
+        reason,
     })?;
     parse(&text, path)
+}
+
+/// A TOML error as the line, the column and the parser's message, without the source excerpt
+/// the error's display carries (the file may not be a model at all: its content is not echoed).
+fn syntax_message(text: &str, e: &toml::de::Error) -> String {
+    let message = e.message().trim_end();
+    match e.span() {
+        Some(span) => {
+            let mut at = span.start.min(text.len());
+            while !text.is_char_boundary(at) {
+                at -= 1;
+            }
+            let before = &text[..at];
+            let line = before.matches('\n').count() + 1;
+            let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+            let column = before[line_start..].chars().count() + 1;
+            // The key of a `key = value` line, when it is a plain TOML key (never other text).
+            let key = text[line_start..]
+                .lines()
+                .next()
+                .and_then(|l| l.split_once('='))
+                .map(|(k, _)| k.trim())
+                .filter(|k| {
+                    !k.is_empty()
+                        && k.len() <= 64
+                        && k.chars()
+                            .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
+                });
+            match key {
+                Some(k) => format!("line {line}, column {column} (key `{k}`): {message}"),
+                None => format!("line {line}, column {column}: {message}"),
+            }
+        }
+        None => message.to_string(),
+    }
 }
 
 /// Parse and validate model text; `path` is only used in messages.
 pub fn parse(text: &str, path: &Path) -> Result<Model, ModelError> {
     let raw: RawModel = toml::from_str(text).map_err(|e| ModelError::Syntax {
         file: path.to_owned(),
-        message: e.to_string(),
+        message: syntax_message(text, &e),
     })?;
     Checker {
         file: path.to_owned(),
@@ -40,12 +76,40 @@ struct Checker {
     file: PathBuf,
 }
 
+/// A value as an error message shows it (numbers short: [`num`]).
+trait Shown {
+    fn shown(&self) -> String;
+}
+
+impl Shown for f64 {
+    fn shown(&self) -> String {
+        num(*self)
+    }
+}
+
+impl Shown for &f64 {
+    fn shown(&self) -> String {
+        num(**self)
+    }
+}
+
+macro_rules! shown_by_display {
+    ($($t:ty),*) => {
+        $(impl Shown for $t {
+            fn shown(&self) -> String {
+                self.to_string()
+            }
+        })*
+    };
+}
+shown_by_display!(usize, i64, &str, String);
+
 impl Checker {
-    fn out_of_range(&self, key: &str, value: impl ToString, allowed: &str) -> ModelError {
+    fn out_of_range(&self, key: &str, value: impl Shown, allowed: &str) -> ModelError {
         ModelError::OutOfRange {
             file: self.file.clone(),
             key: key.to_owned(),
-            value: value.to_string(),
+            value: value.shown(),
             allowed: allowed.to_owned(),
         }
     }
@@ -68,6 +132,26 @@ impl Checker {
         }
     }
 
+    /// A finite value in [lo, hi], the limits of the method (`reason`).
+    fn bounded(
+        &self,
+        key: &str,
+        v: f64,
+        (lo, hi): (f64, f64),
+        reason: &str,
+    ) -> Result<f64, ModelError> {
+        let range = if lo == f64::MIN_POSITIVE {
+            format!("a number > 0 and ≤ {}", num(hi))
+        } else {
+            format!("{} to {}", num(lo), num(hi))
+        };
+        if v.is_finite() && (lo..=hi).contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.out_of_range(key, v, &format!("{range}: {reason}")))
+        }
+    }
+
     /// A finite value in [lo, hi].
     fn within(&self, key: &str, v: f64, lo: f64, hi: f64) -> Result<f64, ModelError> {
         if v.is_finite() && (lo..=hi).contains(&v) {
@@ -77,12 +161,24 @@ impl Checker {
         }
     }
 
-    /// An integer count ≥ `min`.
-    fn count(&self, key: &str, n: usize, min: usize) -> Result<usize, ModelError> {
-        if n >= min {
-            Ok(n)
-        } else {
+    /// An integer count from `min` to `max` (the resource limit, with its reason).
+    fn count(
+        &self,
+        key: &str,
+        n: usize,
+        (min, max): (usize, usize),
+        reason: &str,
+    ) -> Result<usize, ModelError> {
+        if n < min {
             Err(self.out_of_range(key, n, &format!("an integer ≥ {min}")))
+        } else if n > max {
+            Err(self.out_of_range(
+                key,
+                n,
+                &format!("an integer from {min} to {max}: the limit is {max} because {reason}"),
+            ))
+        } else {
+            Ok(n)
         }
     }
 
@@ -158,6 +254,15 @@ impl Checker {
     /// A structured mesh must resolve the requested modes: at least two elements each way and
     /// four elements per requested mode.
     fn mesh(&self, key: &str, nx: usize, ny: usize, modes: usize) -> Result<(), ModelError> {
+        if nx * ny > MAX_MESH_ELEMENTS {
+            return Err(ModelError::Inconsistent {
+                file: self.file.clone(),
+                message: format!(
+                    "{key}: a {nx} × {ny} mesh has {} elements; the limit is {MAX_MESH_ELEMENTS} because {MESH_REASON}",
+                    nx * ny
+                ),
+            });
+        }
         if nx < 2 || ny < 2 || nx * ny < 4 * modes {
             return Err(ModelError::Inconsistent {
                 file: self.file.clone(),
@@ -179,9 +284,19 @@ impl Checker {
         let sweep = self.within(&k("sweep_le_deg"), f.sweep_le_deg, -75.0, 75.0)?;
         let t_root = self.positive(&k("thickness_root_m"), f.thickness_root_m)?;
         let t_tip = self.positive(&k("thickness_tip_m"), f.thickness_tip_m.unwrap_or(t_root))?;
-        let modes = self.count(&k("modes"), f.modes, 1)?;
-        let mesh_span = self.count(&k("mesh_span"), f.mesh_span, 2)?;
-        let mesh_chord = self.count(&k("mesh_chord"), f.mesh_chord, 2)?;
+        let modes = self.count(&k("modes"), f.modes, (1, MAX_MODES), MODES_REASON)?;
+        let mesh_span = self.count(
+            &k("mesh_span"),
+            f.mesh_span,
+            (2, MAX_MESH_ELEMENTS / 2),
+            MESH_REASON,
+        )?;
+        let mesh_chord = self.count(
+            &k("mesh_chord"),
+            f.mesh_chord,
+            (2, MAX_MESH_ELEMENTS / 2),
+            MESH_REASON,
+        )?;
         self.mesh(
             "structure.fin.mesh_span × mesh_chord",
             mesh_span,
@@ -226,9 +341,11 @@ impl Checker {
             mesh_chord,
             modes,
             damping_ratio: self.within(&k("damping_ratio"), f.damping_ratio, 0.0, 0.5)?,
-            pitch_stiffness_nm_per_rad: self.non_negative(
+            pitch_stiffness_nm_per_rad: self.bounded(
                 &k("pitch_stiffness_nm_per_rad"),
                 f.pitch_stiffness_nm_per_rad,
+                (0.0, MAX_PITCH_STIFFNESS),
+                PITCH_STIFFNESS_REASON,
             )?,
             fictitious_pitch_inertia_kg_m2: self.non_negative(
                 &k("fictitious_pitch_inertia_kg_m2"),
@@ -285,10 +402,27 @@ impl Checker {
 
     fn plate(&self, p: RawPlate) -> Result<PlateSpec, ModelError> {
         let k = |s: &str| format!("structure.plate.{s}");
-        let modes = self.count(&k("modes"), p.modes, 1)?;
-        let mesh_x = self.count(&k("mesh_x"), p.mesh_x, 2)?;
-        let mesh_y = self.count(&k("mesh_y"), p.mesh_y, 2)?;
+        let modes = self.count(&k("modes"), p.modes, (1, MAX_MODES), MODES_REASON)?;
+        let mesh_x = self.count(
+            &k("mesh_x"),
+            p.mesh_x,
+            (2, MAX_MESH_ELEMENTS / 2),
+            MESH_REASON,
+        )?;
+        let mesh_y = self.count(
+            &k("mesh_y"),
+            p.mesh_y,
+            (2, MAX_MESH_ELEMENTS / 2),
+            MESH_REASON,
+        )?;
         self.mesh("structure.plate.mesh_x × mesh_y", mesh_x, mesh_y, modes)?;
+        if p.edges.len() != 4 {
+            return Err(self.out_of_range(
+                &k("edges"),
+                format!("{} entries", p.edges.len()),
+                "exactly 4 edges: [leading (x = 0), trailing (x = a), root (y = 0), tip (y = b)]",
+            ));
+        }
         let mut edges = [Edge::Free; 4];
         for (i, s) in p.edges.iter().enumerate() {
             edges[i] = self.edge(&format!("structure.plate.edges[{i}]"), s)?;
@@ -453,14 +587,35 @@ impl Checker {
             }
         };
         let rfa = self.rfa_spec(&a)?;
+        let panels_span = self.count(
+            &k("panels_span"),
+            a.panels_span,
+            (1, MAX_PANELS_PER_SIDE),
+            PANELS_REASON,
+        )?;
+        let panels_chord = self.count(
+            &k("panels_chord"),
+            a.panels_chord,
+            (1, MAX_PANELS_PER_SIDE),
+            PANELS_REASON,
+        )?;
+        if panels_span * panels_chord > MAX_PANELS {
+            return Err(ModelError::Inconsistent {
+                file: self.file.clone(),
+                message: format!(
+                    "aerodynamics.panels_span × panels_chord = {panels_span} × {panels_chord} = {} panels; the limit is {MAX_PANELS} because {PANELS_REASON}",
+                    panels_span * panels_chord
+                ),
+            });
+        }
         Ok((
             AeroSpec {
                 theory,
                 rfa_lags,
                 rfa_lag_search,
                 rfa,
-                panels_span: self.count(&k("panels_span"), a.panels_span, 1)?,
-                panels_chord: self.count(&k("panels_chord"), a.panels_chord, 1)?,
+                panels_span,
+                panels_chord,
                 gauss_points: a.gauss_points,
                 faces: a.faces,
                 reference_semichord_m: b,
@@ -580,11 +735,16 @@ impl Checker {
                 )));
             }
             for (j, v) in row.iter().enumerate() {
-                if !v.is_finite() {
+                let a = v.abs();
+                if !(v.is_finite() && a <= MAX_MODAL_ENTRY && (a == 0.0 || a >= MIN_MODAL_ENTRY)) {
                     return Err(self.out_of_range(
                         &format!("{key}[{i}][{j}]"),
                         v,
-                        "a finite number",
+                        &format!(
+                            "a finite number, 0 or of magnitude {} to {} (SI units of the generalized coordinates; rescale them otherwise: products such as K/M must stay within floating point)",
+                            num(MIN_MODAL_ENTRY),
+                            num(MAX_MODAL_ENTRY)
+                        ),
                     ));
                 }
             }
@@ -592,9 +752,57 @@ impl Checker {
         Ok(Mat::from_fn(n, n, |i, j| rows[i][j]))
     }
 
+    /// `structure.modal.{name}` symmetric to [`SYMMETRY_TOLERANCE`] of its largest entry.
+    fn symmetric(&self, name: &str, m: &Mat<f64>) -> Result<(), ModelError> {
+        let n = m.nrows();
+        let scale = (0..n)
+            .flat_map(|i| (0..n).map(move |j| (i, j)))
+            .fold(0.0_f64, |acc, (i, j)| acc.max(m[(i, j)].abs()));
+        for i in 0..n {
+            for j in 0..i {
+                if (m[(i, j)] - m[(j, i)]).abs() > SYMMETRY_TOLERANCE * scale {
+                    return Err(ModelError::Inconsistent {
+                        file: self.file.clone(),
+                        message: format!(
+                            "structure.modal.{name} is not symmetric: {name}[{i}][{j}] = {} but {name}[{j}][{i}] = {} (allowed: a symmetric matrix, to {} of its largest entry)",
+                            num(m[(i, j)]),
+                            num(m[(j, i)]),
+                            num(SYMMETRY_TOLERANCE)
+                        ),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The smallest and largest eigenvalue of the symmetric `structure.modal.{name}`.
+    fn eigenvalue_range(&self, name: &str, m: &Mat<f64>) -> Result<(f64, f64), ModelError> {
+        let ev = m
+            .self_adjoint_eigenvalues(faer::Side::Lower)
+            .ok()
+            .filter(|ev| ev.iter().all(|v| v.is_finite()))
+            .ok_or_else(|| ModelError::Inconsistent {
+                file: self.file.clone(),
+                message: format!(
+                    "structure.modal.{name}: its eigenvalues cannot be computed (allowed: a symmetric matrix of finite entries)"
+                ),
+            })?;
+        let lo = ev.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = ev.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        Ok((lo, hi))
+    }
+
     fn modal(&self, m: RawModalStructure) -> Result<ModalStructureSpec, ModelError> {
         let k = |s: &str| format!("structure.modal.{s}");
         let n = m.mode_names.len();
+        if n > MAX_MODES {
+            return Err(self.out_of_range(
+                &k("mode_names"),
+                format!("{n} names"),
+                &format!("at most {MAX_MODES} generalized coordinates ({MODES_REASON})"),
+            ));
+        }
         if n == 0 {
             return Err(self.out_of_range(
                 &k("mode_names"),
@@ -624,22 +832,12 @@ impl Checker {
             Some(d) => self.matrix("damping", d, n)?,
             None => Mat::zeros(n, n),
         };
-        let scale = (0..n)
-            .flat_map(|i| (0..n).map(move |j| (i, j)))
-            .fold(0.0_f64, |acc, (i, j)| acc.max(mass[(i, j)].abs()));
-        for i in 0..n {
-            for j in 0..i {
-                if (mass[(i, j)] - mass[(j, i)]).abs() > 1e-9 * scale {
-                    return Err(ModelError::Inconsistent {
-                        file: self.file.clone(),
-                        message: format!(
-                            "structure.modal.mass is not symmetric: mass[{i}][{j}] = {} but mass[{j}][{i}] = {} (allowed: a symmetric matrix, to 1e-9 of its largest entry)",
-                            mass[(i, j)],
-                            mass[(j, i)]
-                        ),
-                    });
-                }
-            }
+        for (name, mat) in [
+            ("mass", &mass),
+            ("stiffness", &stiffness),
+            ("damping", &damping),
+        ] {
+            self.symmetric(name, mat)?;
         }
         if let Some(pivot) = first_non_positive_pivot(&mass) {
             return Err(ModelError::Inconsistent {
@@ -648,6 +846,31 @@ impl Checker {
                     "structure.modal.mass is not positive definite (Cholesky factorization fails at row {pivot}; allowed: a symmetric positive-definite generalized mass)"
                 ),
             });
+        }
+        let (lo, hi) = self.eigenvalue_range("mass", &mass)?;
+        if hi > MAX_MASS_CONDITION * lo {
+            return Err(ModelError::Inconsistent {
+                file: self.file.clone(),
+                message: format!(
+                    "structure.modal.mass is ill-conditioned: its eigenvalues range from {} to {} (allowed: a ratio ≤ {}, so that M⁻¹K and M⁻¹B keep their digits)",
+                    num(lo),
+                    num(hi),
+                    num(MAX_MASS_CONDITION)
+                ),
+            });
+        }
+        for (name, mat) in [("stiffness", &stiffness), ("damping", &damping)] {
+            let (lo, hi) = self.eigenvalue_range(name, mat)?;
+            if lo < -1e-9 * hi.abs().max(lo.abs()) {
+                return Err(ModelError::Inconsistent {
+                    file: self.file.clone(),
+                    message: format!(
+                        "structure.modal.{name} is not positive semi-definite: it has the eigenvalue {} (largest {}); allowed: a symmetric positive semi-definite generalized {name} (zero for rigid modes, never negative)",
+                        num(lo),
+                        num(hi)
+                    ),
+                });
+            }
         }
         let hinge_pitch = match &m.hinge_pitch {
             None => None,
@@ -711,7 +934,15 @@ impl Checker {
         })?;
         let velocity_m_s = f
             .velocity_m_s
-            .map(|v| self.positive("flight.velocity_m_s", v))
+            .map(|v| {
+                let limit = MAX_MACH * atmosphere.speed_of_sound_m_s;
+                self.bounded(
+                    "flight.velocity_m_s",
+                    v,
+                    (f64::MIN_POSITIVE, limit.floor()),
+                    &format!("at most Mach {MAX_MACH} at the flight altitude: {MACH_REASON}"),
+                )
+            })
             .transpose()?;
         Ok(FlightSpec {
             altitude_m: h,
@@ -737,12 +968,20 @@ impl Checker {
             &k("atmospheric_pressure_pa"),
             a.atmospheric_pressure_pa.unwrap_or(ambient_pa),
         )?;
-        let p_s = self.positive(&k("supply_pressure_pa"), a.supply_pressure_pa)?;
+        let p_s = self.bounded(
+            &k("supply_pressure_pa"),
+            a.supply_pressure_pa,
+            (f64::MIN_POSITIVE, MAX_SUPPLY_PRESSURE_PA),
+            SUPPLY_PRESSURE_REASON,
+        )?;
         if p_s <= p_atm {
             return Err(self.out_of_range(
                 &k("supply_pressure_pa"),
                 p_s,
-                &format!("a pressure above the atmospheric (vent) pressure {p_atm} Pa"),
+                &format!(
+                    "a pressure above the atmospheric (vent) pressure {} Pa",
+                    num(p_atm)
+                ),
             ));
         }
         let dc = self.within(&k("duty_cycle_percent"), a.duty_cycle_percent, 0.0, 100.0)?;
@@ -750,21 +989,49 @@ impl Checker {
             gas,
             supply_pressure_pa: p_s,
             atmospheric_pressure_pa: p_atm,
-            gas_temperature_k: self.positive(&k("gas_temperature_k"), a.gas_temperature_k)?,
-            piston_area_m2: self.positive(&k("piston_area_m2"), a.piston_area_m2)?,
-            arm_m: self.positive(&k("arm_m"), a.arm_m)?,
-            cylinder_volume_m3: self.positive(&k("cylinder_volume_m3"), a.cylinder_volume_m3)?,
-            fill_orifice_area_m2: self
-                .positive(&k("fill_orifice_area_m2"), a.fill_orifice_area_m2)?,
-            vent_orifice_area_m2: self
-                .positive(&k("vent_orifice_area_m2"), a.vent_orifice_area_m2)?,
+            gas_temperature_k: self.bounded(
+                &k("gas_temperature_k"),
+                a.gas_temperature_k,
+                GAS_TEMPERATURE_K,
+                GAS_TEMPERATURE_REASON,
+            )?,
+            piston_area_m2: self.bounded(
+                &k("piston_area_m2"),
+                a.piston_area_m2,
+                ACTUATOR_AREA_M2,
+                ACTUATOR_SIZE_REASON,
+            )?,
+            arm_m: self.bounded(&k("arm_m"), a.arm_m, ACTUATOR_ARM_M, ACTUATOR_SIZE_REASON)?,
+            cylinder_volume_m3: self.bounded(
+                &k("cylinder_volume_m3"),
+                a.cylinder_volume_m3,
+                ACTUATOR_VOLUME_M3,
+                ACTUATOR_SIZE_REASON,
+            )?,
+            fill_orifice_area_m2: self.bounded(
+                &k("fill_orifice_area_m2"),
+                a.fill_orifice_area_m2,
+                ACTUATOR_AREA_M2,
+                ACTUATOR_SIZE_REASON,
+            )?,
+            vent_orifice_area_m2: self.bounded(
+                &k("vent_orifice_area_m2"),
+                a.vent_orifice_area_m2,
+                ACTUATOR_AREA_M2,
+                ACTUATOR_SIZE_REASON,
+            )?,
             discharge_coefficient: self.within(
                 &k("discharge_coefficient"),
                 a.discharge_coefficient,
                 0.01,
                 1.0,
             )?,
-            pwm_frequency_hz: self.positive(&k("pwm_frequency_hz"), a.pwm_frequency_hz)?,
+            pwm_frequency_hz: self.bounded(
+                &k("pwm_frequency_hz"),
+                a.pwm_frequency_hz,
+                PWM_FREQUENCY_HZ,
+                PWM_REASON,
+            )?,
             duty_cycle: dc / 100.0,
             friction_static: self.within(&k("friction_static"), a.friction_static, 0.0, 1.0)?,
             friction_dynamic: self.within(&k("friction_dynamic"), a.friction_dynamic, 0.0, 1.0)?,
@@ -804,7 +1071,10 @@ impl Checker {
                 Some(t) if !(t.is_finite() && t >= 0.0 && t < period) => Err(self.out_of_range(
                     &k(key),
                     t,
-                    &format!("a delay ≥ 0 s shorter than the PWM period {period} s"),
+                    &format!(
+                        "a delay ≥ 0 s shorter than the PWM period {} s",
+                        num(period)
+                    ),
                 )),
                 Some(t) => Ok(t),
                 None => Ok(default),
@@ -814,7 +1084,12 @@ impl Checker {
             polytropic_exponent: n,
             laminar_band,
             dead_volume_m3: match a.dead_volume_m3 {
-                Some(v) => self.non_negative(&k("dead_volume_m3"), v)?,
+                Some(v) => self.bounded(
+                    &k("dead_volume_m3"),
+                    v,
+                    (0.0, ACTUATOR_VOLUME_M3.1),
+                    ACTUATOR_SIZE_REASON,
+                )?,
                 None => d.dead_volume_m3,
             },
             valve_opening_delay_s: delay(
@@ -828,11 +1103,21 @@ impl Checker {
                 d.valve_closing_delay_s,
             )?,
             supply_bottle_volume_m3: match a.supply_bottle_volume_m3 {
-                Some(v) => Some(self.positive(&k("supply_bottle_volume_m3"), v)?),
+                Some(v) => Some(self.bounded(
+                    &k("supply_bottle_volume_m3"),
+                    v,
+                    ACTUATOR_VOLUME_M3,
+                    ACTUATOR_SIZE_REASON,
+                )?),
                 None => None,
             },
             leak_effective_area_m2: match a.leak_effective_area_m2 {
-                Some(v) => self.non_negative(&k("leak_effective_area_m2"), v)?,
+                Some(v) => self.bounded(
+                    &k("leak_effective_area_m2"),
+                    v,
+                    (0.0, ACTUATOR_AREA_M2.1),
+                    ACTUATOR_SIZE_REASON,
+                )?,
                 None => d.leak_effective_area_m2,
             },
             supply_backflow: a.supply_backflow.unwrap_or(d.supply_backflow),
@@ -868,7 +1153,18 @@ impl Checker {
             return Err(self.out_of_range(
                 &k("velocity_max_m_s"),
                 vmax,
-                &format!("a velocity above velocity_min_m_s = {vmin}"),
+                &format!("a velocity above velocity_min_m_s = {}", num(vmin)),
+            ));
+        }
+        let v_limit = MAX_MACH * sound;
+        if vmax > v_limit {
+            return Err(self.out_of_range(
+                &k("velocity_max_m_s"),
+                vmax,
+                &format!(
+                    "at most Mach {MAX_MACH} ({} m/s at the flight altitude): {MACH_REASON}",
+                    num(v_limit.floor())
+                ),
             ));
         }
         if piston && vmin <= sound {
@@ -888,16 +1184,28 @@ impl Checker {
                 "an angle > 0 and ≤ 90",
             ));
         }
+        let time_step_s = self.positive(&k("time_step_s"), a.time_step_s.unwrap_or(1e-4))?;
+        let duration_s = self.positive(&k("duration_s"), a.duration_s.unwrap_or(0.5))?;
+        time_steps(
+            duration_s,
+            time_step_s,
+            ("analysis.duration_s", "analysis.time_step_s"),
+        )
+        .map_err(|message| ModelError::Inconsistent {
+            file: self.file.clone(),
+            message,
+        })?;
         Ok(AnalysisSpec {
             velocity_min_m_s: vmin,
             velocity_max_m_s: vmax,
             velocity_points: self.count(
                 &k("velocity_points"),
                 a.velocity_points.unwrap_or(121),
-                3,
+                (3, MAX_VELOCITY_POINTS),
+                VELOCITY_POINTS_REASON,
             )?,
-            time_step_s: self.positive(&k("time_step_s"), a.time_step_s.unwrap_or(1e-4))?,
-            duration_s: self.positive(&k("duration_s"), a.duration_s.unwrap_or(0.5))?,
+            time_step_s,
+            duration_s,
             pitch_limit_deg,
         })
     }
@@ -1349,5 +1657,183 @@ mod tests {
             e.contains("aerodynamics.q_table") && e.contains("only with"),
             "{e}"
         );
+    }
+
+    // ---- resource limits and physical bounds (docs/verification.md, "Input limits") ----
+
+    #[test]
+    fn sizes_are_bounded_with_the_key_the_limit_and_the_reason() {
+        let e = message("modes = 5", "modes = 9223372036854775807");
+        assert!(
+            e.contains("structure.fin.modes")
+                && e.contains("limit is 50")
+                && e.contains("state space"),
+            "{e}"
+        );
+        let e = message(
+            "mesh_span = 12\nmesh_chord = 8",
+            "mesh_span = 100\nmesh_chord = 100",
+        );
+        assert!(
+            e.contains("10000 elements") && e.contains("limit is 1024") && e.contains("dense"),
+            "{e}"
+        );
+        let e = message("mesh_span = 12", "mesh_span = 600");
+        assert!(
+            e.contains("structure.fin.mesh_span") && e.contains("2 to 512"),
+            "{e}"
+        );
+        let e = message(
+            "panels_span = 6\npanels_chord = 4",
+            "panels_span = 500\npanels_chord = 500",
+        );
+        assert!(
+            e.contains("aerodynamics.panels_span") && e.contains("limit is 200"),
+            "{e}"
+        );
+        let e = message(
+            "panels_span = 6\npanels_chord = 4",
+            "panels_span = 200\npanels_chord = 200",
+        );
+        assert!(
+            e.contains("40000 panels") && e.contains("limit is 10000"),
+            "{e}"
+        );
+        let e = message("velocity_points = 125", "velocity_points = 10000000");
+        assert!(
+            e.contains("analysis.velocity_points") && e.contains("limit is 5000"),
+            "{e}"
+        );
+        let e = message("duration_s = 2.0", "duration_s = 1e6");
+        assert!(
+            e.contains("analysis.duration_s 1e6 with analysis.time_step_s 0.0001")
+                && e.contains("limit is 1e6"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn actuator_and_flight_values_are_bounded_where_the_method_has_limits() {
+        let e = message("piston_area_m2 = 1.1e-4", "piston_area_m2 = 1e308");
+        assert!(
+            e.contains("actuator.piston_area_m2")
+                && e.contains("= 1e308")
+                && e.contains("1e-12 to 0.01"),
+            "{e}"
+        );
+        let e = message("supply_pressure_pa = 5.8767e6", "supply_pressure_pa = 1e12");
+        assert!(
+            e.contains("actuator.supply_pressure_pa") && e.contains("ideal"),
+            "{e}"
+        );
+        let e = message("gas_temperature_k = 293.15", "gas_temperature_k = 5.0");
+        assert!(
+            e.contains("actuator.gas_temperature_k") && e.contains("100 to 1000"),
+            "{e}"
+        );
+        let e = message("velocity_m_s = 500.0", "velocity_m_s = 1e308");
+        assert!(
+            e.contains("flight.velocity_m_s") && e.contains("Mach 10"),
+            "{e}"
+        );
+        let e = message("velocity_max_m_s = 1000.0", "velocity_max_m_s = 1e9");
+        assert!(
+            e.contains("analysis.velocity_max_m_s") && e.contains("Mach 10"),
+            "{e}"
+        );
+        let e = message(
+            "pitch_stiffness_nm_per_rad = 0.0",
+            "pitch_stiffness_nm_per_rad = 1e308",
+        );
+        assert!(
+            e.contains("pitch_stiffness_nm_per_rad") && e.contains("0 to 1e9"),
+            "{e}"
+        );
+        // The shipped value and the test suite's 1 µm arm stay valid.
+        assert!(with("arm_m = 0.020", "arm_m = 1.0e-6").is_ok());
+    }
+
+    #[test]
+    fn numbers_in_errors_are_short() {
+        let e = message("span_m = 0.104488", "span_m = -1e308");
+        assert!(e.contains("= -1e308") && e.len() < 200, "{e}");
+        let e = message("velocity_min_m_s = 380.0", "velocity_min_m_s = 1e-300");
+        assert!(e.contains("1e-300") && !e.contains("0.0000000"), "{e}");
+    }
+
+    #[test]
+    fn a_plate_has_exactly_four_edges() {
+        const PANEL: &str = include_str!("../../examples/panel_ssss.toml");
+        let edges = "edges = [\"simply_supported\", \"simply_supported\", \"simply_supported\", \"simply_supported\"]";
+        assert!(PANEL.contains(edges));
+        let five = PANEL.replace(
+            edges,
+            "edges = [\"clamped\", \"clamped\", \"clamped\", \"clamped\", \"free\"]",
+        );
+        let e = parse(&five, Path::new("panel.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("structure.plate.edges")
+                && e.contains("5 entries")
+                && e.contains("exactly 4"),
+            "{e}"
+        );
+        let three = PANEL.replace(edges, "edges = [\"clamped\", \"clamped\", \"clamped\"]");
+        assert!(parse(&three, Path::new("panel.toml")).is_err());
+        assert!(parse(PANEL, Path::new("panel.toml")).is_ok());
+    }
+
+    #[test]
+    fn a_syntax_error_gives_the_line_and_not_the_text() {
+        let e = parse(
+            "[model]\nname = \"x\"\nroot:$6$secret:19000:0:99999:7:::\n",
+            Path::new("s.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.starts_with("s.toml: line 3") && !e.contains("secret"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn modal_matrices_are_symmetric_definite_and_well_conditioned() {
+        let e = modal_message(STIFFNESS, "stiffness = [[1.0, 0.5], [0.0, 1.0]]");
+        assert!(
+            e.contains("structure.modal.stiffness is not symmetric"),
+            "{e}"
+        );
+        let e = modal_message(
+            "damping = [[0.0, 0.0], [0.0, 0.0]]",
+            "damping = [[1.0, 0.5], [0.0, 1.0]]",
+        );
+        assert!(
+            e.contains("structure.modal.damping is not symmetric"),
+            "{e}"
+        );
+        let e = modal_message(STIFFNESS, "stiffness = [[1.0, 0.0], [0.0, -1.0]]");
+        assert!(
+            e.contains("stiffness is not positive semi-definite") && e.contains("-1"),
+            "{e}"
+        );
+        let e = modal_message(
+            "damping = [[0.0, 0.0], [0.0, 0.0]]",
+            "damping = [[1.0, 2.0], [2.0, 1.0]]",
+        );
+        assert!(e.contains("damping is not positive semi-definite"), "{e}");
+        let e = modal_message(MASS, "mass = [[1.0, 0.0], [0.0, 1e-14]]");
+        assert!(
+            e.contains("mass is ill-conditioned") && e.contains("1e12"),
+            "{e}"
+        );
+        let e = modal_message(MASS, "mass = [[1e-320, 0.0], [0.0, 1e-320]]");
+        assert!(
+            e.contains("structure.modal.mass[0][0]") && e.contains("1e-30 to 1e30"),
+            "{e}"
+        );
+        // A rigid mode (a zero stiffness eigenvalue) is allowed.
+        assert!(modal_with(STIFFNESS, "stiffness = [[0.0, 0.0], [0.0, 1.0]]").is_ok());
     }
 }

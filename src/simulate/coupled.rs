@@ -362,12 +362,13 @@ impl CoupledSimulation {
         moments: (f64, f64),
     ) -> Result<(), PneumaticError> {
         let p = self.actuator.params();
+        // Both volumes first: a bottomed-out piston must leave every series of the same length.
+        let volumes = [volume_m3(p, 0, th)?, volume_m3(p, 1, th)?];
         h.time_s.push(t);
         h.fin_pitch_deg.push(th.to_degrees());
         h.pitch_rate_deg_s.push(om.to_degrees());
-        for i in 0..2 {
+        for (i, &v) in volumes.iter().enumerate() {
             // `PneumaticActuator::pressures_pa` with the volume computed once.
-            let v = volume_m3(p, i, th)?;
             let pi = pressure_pa(
                 p.polytropic_exponent,
                 gas.gas_mass_kg[i],
