@@ -77,7 +77,7 @@ pub(crate) fn check_pitch_stiffness(k: Option<f64>) -> Result<()> {
     match k {
         Some(k) if !(k.is_finite() && (0.0..=MAX_PITCH_STIFFNESS).contains(&k)) => {
             anyhow::bail!(
-                "--pitch-stiffness {}: allowed is a stiffness from 0 to {} N·m/rad ({PITCH_STIFFNESS_REASON})",
+                "--pitch-stiffness {}: allowed is a stiffness ≥ 0 and ≤ {} N·m/rad ({PITCH_STIFFNESS_REASON})",
                 num(k),
                 num(MAX_PITCH_STIFFNESS)
             )
@@ -149,7 +149,7 @@ fn pitch_stiffness(s: &str) -> Result<f64, String> {
         Ok(k)
     } else {
         Err(format!(
-            "allowed is a stiffness from 0 to {} N·m/rad ({PITCH_STIFFNESS_REASON})",
+            "allowed is a stiffness ≥ 0 and ≤ {} N·m/rad ({PITCH_STIFFNESS_REASON})",
             num(MAX_PITCH_STIFFNESS)
         ))
     }

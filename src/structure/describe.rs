@@ -140,6 +140,114 @@ pub fn plate_half_waves(mesh: &QuadMesh, w: &[f64]) -> (usize, usize) {
     (m, n)
 }
 
+/// Relative frequency difference below which two modes are one degenerate pair.
+const DEGENERATE_FRACTION: f64 = 1e-4;
+
+/// How far the nodal field `w` is from a product `f(x) g(y)`: `1 − σ₁² / ‖W‖²` of the matrix
+/// `W` of nodal values (rows along y, columns along x), 0 for a separable shape. `σ₁` by power
+/// iteration on `WᵀW` from a fixed start (deterministic).
+fn non_separable_part(mesh: &QuadMesh, w: &[f64]) -> f64 {
+    let (rows, cols) = (mesh.n_y + 1, mesh.n_x + 1);
+    let at = |i: usize, j: usize| w[mesh.node_index(i, j)];
+    let total: f64 = w.iter().map(|v| v * v).sum();
+    if total == 0.0 {
+        return 0.0;
+    }
+    // A start with no symmetry (a symmetric one is orthogonal to antisymmetric shapes).
+    let mut v: Vec<f64> = (0..cols)
+        .map(|j| 1.0 + (j as f64 * 0.754_877_666_246_692_7).fract())
+        .collect();
+    let mut sigma2 = 0.0;
+    for _ in 0..50 {
+        let u: Vec<f64> = (0..rows)
+            .map(|i| (0..cols).map(|j| at(i, j) * v[j]).sum())
+            .collect();
+        let next: Vec<f64> = (0..cols)
+            .map(|j| (0..rows).map(|i| at(i, j) * u[i]).sum())
+            .collect();
+        let norm = next.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if norm == 0.0 {
+            break;
+        }
+        let vv: f64 = v.iter().map(|x| x * x).sum();
+        // Rayleigh quotient of WᵀW: σ₁² from below.
+        sigma2 = u.iter().map(|x| x * x).sum::<f64>() / vv;
+        v = next.iter().map(|x| x / norm).collect();
+    }
+    (1.0 - sigma2 / total).max(0.0)
+}
+
+/// "plate mode (m, n)" names of plate modes, from their shapes. A degenerate pair (equal
+/// frequencies to [`DEGENERATE_FRACTION`], like the (1, 3) and (3, 1) modes of a square plate)
+/// comes out of the solver as arbitrary combinations of the two shapes, which the half-wave
+/// count through the peak reads wrongly (both "(3, 3)"). For such a pair the combination
+/// `cos θ a + sin θ b` closest to a separable shape `f(x) g(y)` (and its orthogonal partner) is
+/// found over θ, and each mode is named after the pure shape it is closer to. The modes
+/// themselves are not changed. `None` entries (rigid modes) are named "rigid".
+pub fn plate_mode_names(
+    mesh: &QuadMesh,
+    shapes: &[Option<Vec<f64>>],
+    omega: &[f64],
+) -> Vec<String> {
+    let label = |w: &[f64]| {
+        let (m, n) = plate_half_waves(mesh, w);
+        format!("plate mode ({m}, {n})")
+    };
+    let mut names: Vec<String> = shapes
+        .iter()
+        .map(|s| s.as_deref().map_or_else(|| "rigid".to_string(), label))
+        .collect();
+    let mut j = 0;
+    while j + 1 < shapes.len() {
+        let (Some(a), Some(b)) = (&shapes[j], &shapes[j + 1]) else {
+            j += 1;
+            continue;
+        };
+        let pair = (omega[j + 1] - omega[j]).abs() <= DEGENERATE_FRACTION * omega[j].abs();
+        let triple = j + 2 < shapes.len()
+            && (omega[j + 2] - omega[j + 1]).abs() <= DEGENERATE_FRACTION * omega[j + 1].abs();
+        if !pair || triple {
+            j += 1;
+            continue;
+        }
+        let unit = |w: &[f64]| {
+            let n = w
+                .iter()
+                .map(|v| v * v)
+                .sum::<f64>()
+                .sqrt()
+                .max(f64::MIN_POSITIVE);
+            w.iter().map(|v| v / n).collect::<Vec<f64>>()
+        };
+        let (a, b) = (unit(a), unit(b));
+        let mix = |t: f64| -> Vec<f64> {
+            a.iter()
+                .zip(&b)
+                .map(|(x, y)| t.cos() * x + t.sin() * y)
+                .collect()
+        };
+        const STEPS: usize = 360;
+        let theta = (0..STEPS)
+            .map(|s| std::f64::consts::PI * s as f64 / STEPS as f64)
+            .map(|t| (t, non_separable_part(mesh, &mix(t))))
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .map_or(0.0, |(t, _)| t);
+        let (first, second) = (
+            label(&mix(theta)),
+            label(&mix(theta + std::f64::consts::FRAC_PI_2)),
+        );
+        if theta.cos().abs() >= theta.sin().abs() {
+            names[j] = first;
+            names[j + 1] = second;
+        } else {
+            names[j] = second;
+            names[j + 1] = first;
+        }
+        j += 2;
+    }
+    names
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -183,6 +291,7 @@ mod tests {
             (2.0 * pi * x / 0.1).sin() * (3.0 * pi * y / 0.2).sin()
         });
         assert_eq!(plate_half_waves(&m, &w), (2, 3));
+        assert!(non_separable_part(&m, &w) < 1e-12);
         assert!(check_resolution(1, &m, &w).is_ok());
         let fine = field(&m, |x, _| (5.0 * pi * x / 0.1).sin());
         assert!(matches!(
@@ -193,5 +302,32 @@ mod tests {
                 ..
             })
         ));
+    }
+
+    /// The degenerate (1, 3)/(3, 1) pair of a square simply supported plate, given as the two
+    /// 45° combinations (both read "(3, 3)" through their peak), is named (1, 3) and (3, 1);
+    /// a lone mode keeps its half-wave count.
+    #[test]
+    fn a_degenerate_pair_is_named_from_its_pure_shapes() {
+        let m = QuadMesh::structured(16, 16, |u, v| [0.3 * u, 0.3 * v]).unwrap();
+        let pi = std::f64::consts::PI;
+        let s = |p: f64, q: f64| {
+            field(&m, move |x, y| {
+                (p * pi * x / 0.3).sin() * (q * pi * y / 0.3).sin()
+            })
+        };
+        let (a, b) = (s(1.0, 3.0), s(3.0, 1.0));
+        let plus: Vec<f64> = a.iter().zip(&b).map(|(x, y)| x + y).collect();
+        let minus: Vec<f64> = a.iter().zip(&b).map(|(x, y)| x - y).collect();
+        assert_eq!(plate_half_waves(&m, &plus), (3, 3));
+        let omega = [1.0, 2.0, 2.0 * (1.0 + 1e-9)];
+        let names = plate_mode_names(&m, &[None, Some(plus), Some(minus)], &omega);
+        assert_eq!(names[0], "rigid");
+        let mut pair = [names[1].clone(), names[2].clone()];
+        pair.sort();
+        assert_eq!(pair, ["plate mode (1, 3)", "plate mode (3, 1)"]);
+        // Not degenerate: each is named through its own peak.
+        let lone = plate_mode_names(&m, &[Some(s(2.0, 1.0)), Some(s(1.0, 2.0))], &[1.0, 1.1]);
+        assert_eq!(lone, ["plate mode (2, 1)", "plate mode (1, 2)"]);
     }
 }

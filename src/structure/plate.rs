@@ -15,7 +15,7 @@
 
 use crate::structure::assembly::PLATE_DOFS_PER_NODE;
 use crate::structure::constraints::DofTransformBuilder;
-use crate::structure::describe::plate_half_waves;
+use crate::structure::describe::plate_mode_names;
 use crate::structure::error::{StructureError, non_negative, poisson, positive};
 use crate::structure::fem::mitc4::PlateSection;
 use crate::structure::mesh::QuadMesh;
@@ -148,16 +148,10 @@ impl RectangularPlate {
         }
         let transform = tb.build();
         let solved = solve_plate(&mesh, &sections, &transform, &[], self.n_modes, &[])?;
-        let descriptions = (0..self.n_modes)
-            .map(|j| {
-                if solved.set.rigid[j] {
-                    "rigid".to_string()
-                } else {
-                    let (m, n) = plate_half_waves(&mesh, &nodal_w(&solved.full, j));
-                    format!("plate mode ({m}, {n})")
-                }
-            })
+        let shapes: Vec<Option<Vec<f64>>> = (0..self.n_modes)
+            .map(|j| (!solved.set.rigid[j]).then(|| nodal_w(&solved.full, j)))
             .collect();
+        let descriptions = plate_mode_names(&mesh, &shapes, &solved.set.omega_rad_s);
         let modal = modal_model(
             &solved.set,
             descriptions,
