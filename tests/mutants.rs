@@ -10,9 +10,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
-/// Wall-clock bound of one run (the slowest legitimate mutant, a mesh near the element limit,
-/// takes a few seconds).
-const TIMEOUT: Duration = Duration::from_secs(30);
+/// Wall-clock bound of one run: the slowest legitimate mutant, a mesh near the element limit
+/// (12 × 80), takes 10 s alone and over 30 s with the machine's two cores busy.
+const TIMEOUT: Duration = Duration::from_secs(90);
 /// Address-space bound of one run, bytes.
 #[cfg(unix)]
 const MEMORY_LIMIT: u64 = 4 << 30;

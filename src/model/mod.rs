@@ -3,6 +3,7 @@
 //! ([`error`]). The format is documented in the README.
 
 pub mod error;
+pub mod fuzz;
 pub mod limits;
 pub mod raw;
 pub mod spec;
