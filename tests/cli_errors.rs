@@ -78,3 +78,125 @@ fn missing_file_and_bad_flags_are_reported() {
         &["--velocity-min", "M > 1"],
     );
 }
+
+// ---- issue 14: every class of bad input gives one clear error (tests/mutants.rs runs the
+// corpus; these pin the messages of the flags) ----
+
+/// The first line of stderr, which must be the whole error (clap's usage hint aside).
+fn first_line(err: &str) -> &str {
+    err.lines().next().unwrap_or("")
+}
+
+#[test]
+fn negative_and_non_finite_flag_values_are_values_refused_by_their_range() {
+    let m = example("clamped_fin.toml");
+    let e = failure(&["simulate", &m, "--velocity", "-1"]);
+    assert_clear(&e, &["--velocity -1", "allowed is a velocity > 0"]);
+    assert!(!e.contains("unexpected argument"), "{e}");
+    let e = failure(&["boundary", &m, "--velocity-start", "nan", "--dc", "20"]);
+    assert_clear(&e, &["--velocity-start", "finite"]);
+    assert!(!e.contains("velocity_max_m_s"), "{e}");
+    let e = failure(&["simulate", &m, "--velocity", "1e308"]);
+    assert_clear(first_line(&e), &["--velocity 1e308", "Mach 10"]);
+    let e = failure(&[
+        "export",
+        &m,
+        "--velocity",
+        "500",
+        "--out",
+        "/tmp/x",
+        "--table-velocities",
+        "500,1e308",
+    ]);
+    assert_clear(&e, &["--table-velocities 1e308", "Mach 10"]);
+}
+
+#[test]
+fn step_counts_and_sweep_steps_are_bounded_before_running() {
+    let m = example("clamped_fin.toml");
+    let e = failure(&[
+        "simulate",
+        &m,
+        "--velocity",
+        "500",
+        "--duration",
+        "1e6",
+        "--dt",
+        "1e-9",
+    ]);
+    assert_clear(
+        &e,
+        &[
+            "--duration 1e6 with --dt 1e-9",
+            "1e15 time steps",
+            "limit is 1e6",
+        ],
+    );
+    let e = failure(&["simulate", &m, "--velocity", "500", "--dt", "1e-300"]);
+    assert_clear(&e, &["--dt 1e-300", "2e300 time steps"]);
+    assert!(
+        e.len() < 400 && !e.contains("0.00000"),
+        "numbers print short: {e}"
+    );
+    let e = failure(&["boundary", &m, "--steps", "1e-300", "1e-300", "--dc", "20"]);
+    assert_clear(&e, &["--steps 1e-300,1e-300", "limit is 10000"]);
+    let e = failure(&["boundary", &m, "--steps", "1", "5", "--dc", "20"]);
+    assert_clear(&e, &["fine step no longer than the coarse"]);
+}
+
+#[test]
+fn a_duty_cycle_given_twice_is_refused() {
+    let m = example("clamped_fin.toml");
+    for cmd in ["boundary", "equivalent"] {
+        let e = failure(&[cmd, &m, "--dc", "20,20"]);
+        assert_clear(&e, &["--dc 20", "given twice"]);
+    }
+}
+
+#[test]
+fn a_huge_hinge_spring_is_refused_at_once() {
+    let m = example("clamped_fin.toml");
+    let e = failure(&["flutter", &m, "--pitch-stiffness", "1e308"]);
+    assert_clear(&e, &["--pitch-stiffness", "≤ 1e9"]);
+}
+
+#[test]
+fn a_q_table_error_describes_the_file_not_its_content() {
+    let p = edited_example_of(
+        "modal_section.toml",
+        "qtab_passwd",
+        "\"modal_section.qtab\"",
+        "\"/etc/passwd\"",
+    );
+    let e = failure(&["flutter", &p]);
+    assert_clear(&e, &["aerodynamics.q_table", "/etc/passwd", "line 1"]);
+    assert!(!e.contains("root") && !e.contains("/bin/"), "{e}");
+    let e = failure(&["modes", "/etc/passwd"]);
+    assert_clear(&e, &["/etc/passwd", "line 1"]);
+    assert!(!e.contains("root:") && !e.contains("/bin/"), "{e}");
+}
+
+#[test]
+fn degenerate_plate_modes_are_named_from_their_shapes() {
+    let v = json(&["modes", &example("panel_ssss.toml"), "--json"]);
+    let names: Vec<&str> = v["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["description"].as_str().unwrap())
+        .collect();
+    let mut pair = [names[4], names[5]];
+    pair.sort();
+    assert_eq!(
+        pair,
+        ["plate mode (1, 3)", "plate mode (3, 1)"],
+        "{names:?}"
+    );
+    let mut pair = [names[1], names[2]];
+    pair.sort();
+    assert_eq!(
+        pair,
+        ["plate mode (1, 2)", "plate mode (2, 1)"],
+        "{names:?}"
+    );
+}

@@ -12,6 +12,7 @@
 //! mach 1.9                     # every Mach block has the same reduced frequencies
 //! k 0.0
 //! ...
+//! end                          # after the last Mach block (at most 50 of them)
 //! ```
 //!
 //! Version-1 files (one `mach` line before `semichord_m`, see [`super::tabulated`]) are read as

@@ -24,7 +24,12 @@
 //! 0.0 0.0    0.3 0.0           # row n
 //! k 0.1
 //! ...
+//! end                          # closes the table: a file cut short is refused
 //! ```
+//!
+//! Limits ([`crate::model::limits`]): a regular file of at most 64 MiB, at most 50 modes and
+//! 500 reduced frequencies, Mach 0 (incompressible) to 10. Errors name the line and what was
+//! expected, never the line's text.
 //!
 //! Units follow the generalized coordinates: `Q_ij` is the generalized force of mode i per unit
 //! dynamic pressure (Pa) per unit generalized coordinate j. Reader errors name the file, the line
