@@ -140,6 +140,8 @@ fn step_counts_and_sweep_steps_are_bounded_before_running() {
     );
     let e = failure(&["boundary", &m, "--steps", "1e-300", "1e-300", "--dc", "20"]);
     assert_clear(&e, &["--steps 1e-300,1e-300", "limit is 10000"]);
+    let e = failure(&["boundary", &m, "--tolerance", "1e-300", "--dc", "20"]);
+    assert_clear(&e, &["--tolerance 1e-300", "never ends"]);
     let e = failure(&["boundary", &m, "--steps", "1", "5", "--dc", "20"]);
     assert_clear(&e, &["fine step no longer than the coarse"]);
 }

@@ -363,7 +363,7 @@ pub fn run(a: Args) -> Result<()> {
     let start = a.velocity_start.unwrap_or(model.analysis.velocity_min_m_s);
     let max = a.velocity_max.unwrap_or(model.analysis.velocity_max_m_s);
     super::check_run_length(duration, dt)?;
-    super::check_sweep((start, max), (coarse, fine), &model)?;
+    super::check_sweep((start, max), (coarse, fine, a.tolerance), &model)?;
     let cases: Vec<bool> = if a.both_friction {
         vec![false, true]
     } else {

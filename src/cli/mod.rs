@@ -175,12 +175,13 @@ pub(crate) fn check_velocity(flag: &str, v: f64, model: &pneuflutter::model::Mod
     Ok(())
 }
 
-/// The velocity range and the coarse and fine steps of a boundary search: the velocities
-/// checked by [`check_velocity`], the range increasing, the steps finite and positive, the
-/// fine no longer than the coarse, and at most [`MAX_SWEEP_STEPS`] steps of either kind.
+/// The velocity range, the coarse and fine steps and the bisection tolerance of a boundary
+/// search: the velocities checked by [`check_velocity`], the range increasing, the steps
+/// finite and positive, the fine no longer than the coarse, at most [`MAX_SWEEP_STEPS`] steps
+/// of either kind, and the tolerance at least [`MIN_TOLERANCE_FRACTION`] of the coarse step.
 pub(crate) fn check_sweep(
     (start, max): (f64, f64),
-    (coarse, fine): (f64, f64),
+    (coarse, fine, tolerance): (f64, f64, f64),
     model: &pneuflutter::model::Model,
 ) -> Result<()> {
     check_velocity("--velocity-start", start, model)?;
@@ -207,6 +208,15 @@ pub(crate) fn check_sweep(
             num(fine)
         );
     }
+    if !(tolerance.is_finite() && tolerance >= MIN_TOLERANCE_FRACTION * coarse) {
+        anyhow::bail!(
+            "--tolerance {}: allowed is a tolerance ≥ {} m/s ({} of the coarse step {} m/s): every bisection halving is a full run, and a tolerance below the velocity's floating-point resolution never ends",
+            num(tolerance),
+            num(MIN_TOLERANCE_FRACTION * coarse),
+            num(MIN_TOLERANCE_FRACTION),
+            num(coarse)
+        );
+    }
     let (n_coarse, n_fine) = ((max - start) / coarse, coarse / fine);
     if n_coarse > MAX_SWEEP_STEPS || n_fine > MAX_SWEEP_STEPS {
         anyhow::bail!(
@@ -222,6 +232,9 @@ pub(crate) fn check_sweep(
     }
     Ok(())
 }
+
+/// Smallest bisection tolerance of a boundary search relative to its coarse step (20 halvings).
+const MIN_TOLERANCE_FRACTION: f64 = 1e-6;
 
 /// A list of duty cycles given twice is refused: each would be computed again.
 pub(crate) fn check_distinct_duty_cycles(dcs: &[f64]) -> Result<()> {
