@@ -50,7 +50,8 @@ pub struct AtmosphereState {
 /// An altitude outside the table.
 #[derive(Debug, Error, PartialEq)]
 #[error(
-    "altitude {altitude_m} m is outside the standard atmosphere (allowed: {MIN_ALTITUDE_M} to {MAX_ALTITUDE_M} m geometric)"
+    "altitude {} m is outside the standard atmosphere (allowed: {MIN_ALTITUDE_M} to {MAX_ALTITUDE_M} m geometric)",
+    crate::model::limits::num(*.altitude_m)
 )]
 pub struct AltitudeOutOfRange {
     pub altitude_m: f64,

@@ -96,6 +96,13 @@ fn negative_and_non_finite_flag_values_are_values_refused_by_their_range() {
     let e = failure(&["boundary", &m, "--velocity-start", "nan", "--dc", "20"]);
     assert_clear(&e, &["--velocity-start", "finite"]);
     assert!(!e.contains("velocity_max_m_s"), "{e}");
+    // A value clap's own number test misses is still a value, not the short flag `-1`.
+    succeed(&["atmosphere", "--altitude", "-1e-3", "--json"]);
+    let e = failure(&["atmosphere", "--altitude", "-1e-300e"]);
+    assert_clear(&e, &["--altitude", "not a number"]);
+    let e = failure(&["atmosphere", "--altitude", "1e308"]);
+    assert_clear(&e, &["altitude 1e308 m"]);
+    assert!(e.len() < 200, "{e}");
     let e = failure(&["simulate", &m, "--velocity", "1e308"]);
     assert_clear(first_line(&e), &["--velocity 1e308", "Mach 10"]);
     let e = failure(&[

@@ -87,7 +87,7 @@ pub(crate) fn check_pitch_stiffness(k: Option<f64>) -> Result<()> {
 }
 
 /// The flag policy of every subcommand, applied here in one place: a number flag takes a
-/// negative number as its value (`--velocity -1` is a value, refused by its range check, not an
+/// value starting with `-` (`--velocity -1` is a value, refused by its range check, not an
 /// unknown flag `-1`); a real-number flag is finite (`nan`, `inf` are refused when parsed, with
 /// the flag's name); `--velocity-points` and `--pitch-stiffness` are bounded
 /// ([`VELOCITY_POINTS_REASON`], [`PITCH_STIFFNESS_REASON`]).
@@ -108,7 +108,9 @@ fn hardened(arg: Arg) -> Arg {
     if !numeric {
         return arg;
     }
-    let arg = arg.allow_negative_numbers(true);
+    // Hyphen values, not only clap's negative numbers: `-1e-300` does not read as a number to
+    // clap and was taken for the short flag `-1`.
+    let arg = arg.allow_hyphen_values(true);
     match arg.get_id().as_str() {
         "velocity_points" if ty == TypeId::of::<usize>() => arg.value_parser(velocity_points),
         "pitch_stiffness" if ty == TypeId::of::<f64>() => arg.value_parser(pitch_stiffness),
