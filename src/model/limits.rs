@@ -102,8 +102,9 @@ pub fn num(v: f64) -> String {
     format!("{mantissa}e{exponent}")
 }
 
-/// Read a text input file: a regular file (not a FIFO, a device or a directory) of at most
-/// `max_bytes`, as UTF-8. The error describes the file, never its content.
+/// Read a text input file: a non-empty regular file (not a FIFO, a device, a directory or a
+/// file of /proc) of at most `max_bytes`, as UTF-8. The error describes the file, never its
+/// content.
 pub fn read_text_file(path: &Path, max_bytes: u64) -> Result<String, String> {
     let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
     if !meta.is_file() {
@@ -112,6 +113,10 @@ pub fn read_text_file(path: &Path, max_bytes: u64) -> Result<String, String> {
         } else {
             "it is not a regular file (a FIFO, a socket or a device is not read)".into()
         });
+    }
+    if meta.len() == 0 {
+        // Also the files of /proc, which report no size and may block (/proc/kmsg).
+        return Err("it is empty (0 bytes)".into());
     }
     if meta.len() > max_bytes {
         return Err(format!(
@@ -230,6 +235,13 @@ mod tests {
         assert_eq!(read_text_file(&p, 10).unwrap(), "0123456789");
         let e = read_text_file(&p, 9).unwrap_err();
         assert!(e.contains("10 bytes") && e.contains("limit of 9"), "{e}");
+        std::fs::write(&p, "").unwrap();
+        assert!(read_text_file(&p, 10).unwrap_err().contains("empty"));
+        #[cfg(target_os = "linux")]
+        {
+            let e = read_text_file(Path::new("/proc/self/status"), 100).unwrap_err();
+            assert!(e.contains("empty"), "{e}");
+        }
         std::fs::write(&p, [0xff, 0xfe]).unwrap();
         assert!(read_text_file(&p, 10).unwrap_err().contains("not UTF-8"));
         std::fs::remove_file(&p).unwrap();
