@@ -3,6 +3,8 @@
 //! ([`error`]). The format is documented in the README.
 
 pub mod error;
+pub mod fuzz;
+pub mod limits;
 pub mod raw;
 pub mod spec;
 pub mod validate;
