@@ -82,6 +82,10 @@ pub fn bracket_and_bisect<E>(
     let mut limit_in_bracket = None;
     while b - a > tolerance {
         let m = 0.5 * (a + b);
+        // A tolerance below the velocity's floating-point resolution: the bracket cannot narrow.
+        if m <= a || m >= b {
+            break;
+        }
         match g(m)? {
             Sample::Growth(v) if v < 0.0 => a = m,
             Sample::Growth(_) => b = m,
@@ -122,6 +126,13 @@ mod tests {
         let none = bracket_and_bisect(500.0, 520.0, 5.0, 0.05, growth(|_| -1.0)).unwrap();
         assert_eq!(none.velocity_m_s, None);
         assert!(!none.at_sweep_start);
+    }
+
+    #[test]
+    fn a_tolerance_below_the_floating_point_resolution_ends() {
+        let c = bracket_and_bisect(500.0, 1000.0, 5.0, 1e-300, growth(|u| u - 541.3)).unwrap();
+        let (a, b) = c.bracket_m_s.unwrap();
+        assert!(a < 541.3 && b >= 541.3 && b - a < 1e-12, "{c:?}");
     }
 
     #[test]
