@@ -205,6 +205,8 @@ pub struct RawActuator {
     pub friction_static: f64,
     #[serde(default)]
     pub friction_dynamic: f64,
+    /// Eq 16's `P_s`, the O-ring's assembly pressure, Pa (default: the supply pressure).
+    pub oring_assembly_pressure_pa: Option<f64>,
     // Options beyond the paper (DESIGN.md §3); each default reproduces the paper.
     pub polytropic_exponent: Option<f64>,
     pub laminar_band: Option<f64>,

@@ -219,6 +219,10 @@ pub struct ActuatorSpec {
     pub duty_cycle: f64,
     pub friction_static: f64,
     pub friction_dynamic: f64,
+    /// Eq 16's `P_s` in the static friction term `f₁ P_s`: "the initial assembly pressure on
+    /// the O-ring", Pa (the `[actuator]` key `oring_assembly_pressure_pa`; default the supply
+    /// pressure, the symbol the paper shares with it).
+    pub oring_assembly_pressure_pa: f64,
     /// The model's pneumatic options beyond the paper (`[actuator]` keys `polytropic_exponent`,
     /// `laminar_band`, `dead_volume_m3`, `valve_opening_delay_s`, `valve_closing_delay_s`,
     /// `supply_bottle_volume_m3`, `leak_effective_area_m2`, `supply_backflow`); the numerical

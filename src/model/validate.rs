@@ -1035,6 +1035,15 @@ impl Checker {
             duty_cycle: dc / 100.0,
             friction_static: self.within(&k("friction_static"), a.friction_static, 0.0, 1.0)?,
             friction_dynamic: self.within(&k("friction_dynamic"), a.friction_dynamic, 0.0, 1.0)?,
+            oring_assembly_pressure_pa: match a.oring_assembly_pressure_pa {
+                Some(p) => self.bounded(
+                    &k("oring_assembly_pressure_pa"),
+                    p,
+                    (0.0, MAX_SUPPLY_PRESSURE_PA),
+                    SUPPLY_PRESSURE_REASON,
+                )?,
+                None => p_s,
+            },
             options: self.actuator_options(&a, gas, a.pwm_frequency_hz)?,
         })
     }

@@ -418,12 +418,13 @@ impl PneumaticActuator {
         }
     }
 
-    /// The Coulomb capacity of Eq 16 from the cylinder pressures, `d Σᵢ (f₁ P_s + f₂ Pᵢ) Ā`, N·m.
+    /// The Coulomb capacity of Eq 16 from the cylinder pressures, `d Σᵢ (f₁ P_s + f₂ Pᵢ) Ā`, N·m,
+    /// with `P_s` the O-ring's assembly pressure (`oring_assembly_pressure_pa`).
     #[inline]
     pub fn friction_capacity_from_pressures(&self, pr: [f64; 2]) -> f64 {
         let p = &self.params;
         let a = p.piston_area_m2;
-        let f = 2.0 * p.friction_static * p.supply_pressure_pa * a
+        let f = 2.0 * p.friction_static * p.oring_assembly_pressure_pa * a
             + p.friction_dynamic * (pr[0] + pr[1]) * a;
         f * p.arm_m
     }

@@ -83,6 +83,8 @@ pub struct PneumaticParams {
     pub pwm_frequency_hz: f64,
     pub friction_static: f64,
     pub friction_dynamic: f64,
+    /// Eq 16's `P_s` (the O-ring's assembly pressure), Pa.
+    pub oring_assembly_pressure_pa: f64,
     pub valve_opening_delay_s: f64,
     pub valve_closing_delay_s: f64,
     pub supply_bottle_volume_m3: Option<f64>,
@@ -174,6 +176,10 @@ impl PneumaticParams {
             pwm_frequency_hz: positive("pwm_frequency_hz", spec.pwm_frequency_hz)?,
             friction_static: non_negative("friction_static", spec.friction_static)?,
             friction_dynamic: non_negative("friction_dynamic", spec.friction_dynamic)?,
+            oring_assembly_pressure_pa: non_negative(
+                "oring_assembly_pressure_pa",
+                spec.oring_assembly_pressure_pa,
+            )?,
             valve_opening_delay_s: non_negative(
                 "valve_opening_delay_s",
                 options.valve_opening_delay_s,
@@ -235,6 +241,7 @@ pub(crate) fn test_spec() -> ActuatorSpec {
         duty_cycle: 0.2,
         friction_static: 0.0,
         friction_dynamic: 0.0,
+        oring_assembly_pressure_pa: 58.0 * 101_325.0,
         options: PneumaticOptions::default(),
     }
 }

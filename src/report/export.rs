@@ -110,7 +110,7 @@ fn actuator_toml(a: &crate::model::ActuatorSpec) -> String {
          gas_temperature_k = {:e}\npiston_area_m2 = {:e}\narm_m = {:e}\ncylinder_volume_m3 = {:e}\n\
          fill_orifice_area_m2 = {:e}\nvent_orifice_area_m2 = {:e}\ndischarge_coefficient = {:e}\n\
          pwm_frequency_hz = {:e}\nduty_cycle_percent = {:e}\nfriction_static = {:e}\n\
-         friction_dynamic = {:e}\npolytropic_exponent = {:e}\nlaminar_band = {:e}\n\
+         friction_dynamic = {:e}\noring_assembly_pressure_pa = {:e}\npolytropic_exponent = {:e}\nlaminar_band = {:e}\n\
          dead_volume_m3 = {:e}\nvalve_opening_delay_s = {:e}\nvalve_closing_delay_s = {:e}\n\
          {bottle}leak_effective_area_m2 = {:e}\nsupply_backflow = {}\n\n",
         a.supply_pressure_pa,
@@ -126,6 +126,7 @@ fn actuator_toml(a: &crate::model::ActuatorSpec) -> String {
         100.0 * a.duty_cycle,
         a.friction_static,
         a.friction_dynamic,
+        a.oring_assembly_pressure_pa,
         o.polytropic_exponent,
         o.laminar_band,
         o.dead_volume_m3,
