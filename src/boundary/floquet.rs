@@ -159,25 +159,41 @@ pub fn floquet_at(
     }
     // A slow actuator (a large cylinder, small orifices) may still be filling at the end of the
     // model's run: Newton from there meets the gas's strong nonlinearity (choked flow) far from
-    // the orbit. The run goes on, a model duration at a time, until one cycle changes the gas
-    // masses by less than `SETTLED_GAS` of themselves (or `WARM_UP_S` of simulated time).
+    // the orbit. The run goes on, a model duration at a time, while the gas is such a relaxing
+    // transient: two probe cycles change each cylinder's gas the same way, less in the second,
+    // by more than `SETTLED_GAS` of itself, and each extension shrinks the change (at most
+    // `WARM_UP_S` simulated). An oscillation (a fin near or past flutter modulates the gas)
+    // is no transient: Newton starts from the model's run, as it finds unstable orbits too.
     let mut warmed = cycles * period;
+    let mut last_change = f64::INFINITY;
     loop {
         let mut probe = sim.clone();
         probe.restart_from(first.final_state.clone(), first.final_gas, period)?;
-        let next = probe.run()?;
-        let change = (0..2)
-            .map(|i| {
-                let (a, b) = (
-                    first.final_gas.gas_mass_kg[i],
-                    next.final_gas.gas_mass_kg[i],
-                );
-                (b - a).abs() / a.abs().max(f64::MIN_POSITIVE)
-            })
-            .fold(0.0, f64::max);
-        if next.stop.stopped() || change <= SETTLED_GAS || warmed >= WARM_UP_S {
+        let one = probe.run()?;
+        if one.stop.stopped() {
             break;
         }
+        probe.restart_from(one.final_state.clone(), one.final_gas, period)?;
+        let two = probe.run()?;
+        let m0 = first.final_gas.gas_mass_kg;
+        let (m1, m2) = (one.final_gas.gas_mass_kg, two.final_gas.gas_mass_kg);
+        let rel = |i: usize, a: f64, b: f64| (b - a) / m0[i].abs().max(f64::MIN_POSITIVE);
+        let change = (0..2)
+            .map(|i| rel(i, m0[i], m1[i]).abs())
+            .fold(0.0, f64::max);
+        let relaxing = (0..2).all(|i| {
+            let (d1, d2) = (rel(i, m0[i], m1[i]), rel(i, m1[i], m2[i]));
+            d1.abs() <= SETTLED_GAS || (d1 * d2 > 0.0 && d2.abs() < d1.abs())
+        });
+        if two.stop.stopped()
+            || change <= SETTLED_GAS
+            || !relaxing
+            || change >= 0.9 * last_change
+            || warmed >= WARM_UP_S
+        {
+            break;
+        }
+        last_change = change;
         let mut more = sim.clone();
         more.restart_from(first.final_state.clone(), first.final_gas, cycles * period)?;
         first = more.run()?;
