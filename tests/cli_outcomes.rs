@@ -137,7 +137,7 @@ fn simulate_reports_the_outcome_of_a_stopped_run() {
 fn floquet_finds_the_orbit_at_dc_100_and_reports_the_flutter_frequency() {
     // Reference: the damping criterion on the same runs (its frequency from the full-rate pitch
     // difference) and the paper's criterion (1 m/s steps). DC 100 % is a constant fill, its
-    // orbit an equilibrium; DC 99.999 % nearly so. Measured: Floquet 548.574 m/s at 152.436 Hz,
+    // orbit an equilibrium; DC 99.999 % nearly so. Measured: Floquet 548.574 m/s at 152.446 Hz,
     // damping 548.574 m/s at 152.437 Hz, paper 548 m/s; at DC 40 %, 540.92 m/s at 148.38 Hz
     // against damping's 148.34 Hz.
     let fin = example("clamped_fin.toml");
