@@ -393,25 +393,38 @@ where
         .collect()
 }
 
-/// Rows (and per-evaluation detail lines) of per-DC results; a failed DC becomes a failed row.
-fn collect_rows<T>(
-    all: &[Result<T>],
-    dcs: &[f64],
+/// The duty cycles of one friction case still to compute, and where their rows stream.
+struct Sweep<'a> {
+    todo: &'a [f64],
     friction: bool,
     quiet: bool,
-    rows: &mut Vec<Row>,
-    details: &mut String,
-    lines: impl Fn(&T) -> String,
-) where
-    for<'a> &'a T: Into<Row>,
-{
-    for (b, &dc) in all.iter().zip(dcs) {
-        match b {
-            Ok(b) => {
-                rows.push(b.into());
-                details.push_str(&lines(b));
+    stream: Option<&'a Mutex<std::fs::File>>,
+    bar: &'a ProgressBar,
+}
+
+impl Sweep<'_> {
+    /// The boundaries of `todo` by `boundary`, in parallel, appended to `rows` (a failed DC as a
+    /// failed row) with their per-evaluation detail lines by `lines`.
+    fn rows<T, E>(
+        &self,
+        boundary: impl Fn(f64) -> Result<T, E> + Sync,
+        lines: impl Fn(&T) -> String,
+        rows: &mut Vec<Row>,
+        details: &mut String,
+    ) where
+        T: Send,
+        for<'a> &'a T: Into<Row>,
+        E: Send + Sync + std::error::Error + 'static,
+    {
+        let all = boundaries(self.todo, boundary, self.stream, self.bar);
+        for (b, &dc) in all.iter().zip(self.todo) {
+            match b {
+                Ok(b) => {
+                    rows.push(b.into());
+                    details.push_str(&lines(b));
+                }
+                Err(e) => rows.push(failed_row(dc, self.friction, e, self.quiet)),
             }
-            Err(e) => rows.push(failed_row(dc, friction, e, quiet)),
         }
     }
 }
@@ -612,6 +625,13 @@ pub fn run(a: Args) -> Result<()> {
             .filter(|&d| d != 0.0 && done(d).is_none())
             .collect();
         let mut computed: Vec<Row> = Vec::new();
+        let sweep = Sweep {
+            todo: &todo,
+            friction,
+            quiet: a.json,
+            stream: stream.as_ref(),
+            bar: &bar,
+        };
         match a.criterion {
             Criterion::Paper => {
                 let protocol = PaperProtocol {
@@ -621,19 +641,8 @@ pub fn run(a: Args) -> Result<()> {
                     fine_step_m_s: fine,
                     simulation,
                 };
-                let all = boundaries(
-                    &todo,
+                sweep.rows(
                     |dc| paper_boundary(&sys, dc, &protocol),
-                    stream.as_ref(),
-                    &bar,
-                );
-                collect_rows(
-                    &all,
-                    &todo,
-                    friction,
-                    a.json,
-                    &mut computed,
-                    &mut details,
                     |b| {
                         b.runs
                             .iter()
@@ -649,6 +658,8 @@ pub fn run(a: Args) -> Result<()> {
                             })
                             .collect()
                     },
+                    &mut computed,
+                    &mut details,
                 );
             }
             Criterion::Floquet => {
@@ -665,19 +676,8 @@ pub fn run(a: Args) -> Result<()> {
                     simulation,
                     floquet: FloquetOptions::default(),
                 };
-                let all = boundaries(
-                    &todo,
+                sweep.rows(
                     |dc| floquet_boundary(&sys, dc, &protocol),
-                    stream.as_ref(),
-                    &bar,
-                );
-                collect_rows(
-                    &all,
-                    &todo,
-                    friction,
-                    a.json,
-                    &mut computed,
-                    &mut details,
                     |b| {
                         b.evaluations
                             .iter()
@@ -696,6 +696,8 @@ pub fn run(a: Args) -> Result<()> {
                             })
                             .collect()
                     },
+                    &mut computed,
+                    &mut details,
                 );
             }
             Criterion::Damping => {
@@ -707,19 +709,8 @@ pub fn run(a: Args) -> Result<()> {
                     simulation,
                     damping: DampingOptions::default(),
                 };
-                let all = boundaries(
-                    &todo,
+                sweep.rows(
                     |dc| damping_boundary(&sys, dc, &protocol),
-                    stream.as_ref(),
-                    &bar,
-                );
-                collect_rows(
-                    &all,
-                    &todo,
-                    friction,
-                    a.json,
-                    &mut computed,
-                    &mut details,
                     |b| {
                         b.evaluations
                             .iter()
@@ -737,6 +728,8 @@ pub fn run(a: Args) -> Result<()> {
                             })
                             .collect()
                     },
+                    &mut computed,
+                    &mut details,
                 );
             }
         }
