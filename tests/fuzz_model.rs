@@ -3,6 +3,10 @@
 //! mutants and their tables) and byte-level mutants of it from a fixed seed, as `cargo fuzz`
 //! would feed them. Any panic is a finding; the function asserts the reader's contract.
 
+mod common;
+
+use common::Rng;
+
 use std::path::Path;
 
 use pneuflutter::model::fuzz::{Outcome, fuzz_input};
@@ -39,22 +43,6 @@ fn seeds() -> Vec<Vec<u8>> {
         }
     }
     out
-}
-
-/// SplitMix64 (fixed seed: the same mutants every run).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
 }
 
 /// Tokens a structure-aware fuzzer would splice in.

@@ -168,25 +168,6 @@ fn a_fifo_as_q_table_is_refused_without_blocking() {
     assert_clean(&args, &bounded(&args, &work), Some("not a regular file"));
 }
 
-/// SplitMix64: a fixed-seed generator, so the generated mutants are the same on every run.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-    fn pick<'a, T>(&mut self, xs: &'a [T]) -> &'a T {
-        &xs[self.below(xs.len())]
-    }
-}
-
 /// Values a fuzzer tries first: zero, signs, extremes, subnormals, non-finite, integer
 /// overflow, the wrong type.
 const NASTY: &[&str] = &[
