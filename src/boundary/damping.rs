@@ -99,15 +99,15 @@ fn stopped_run(r: &SimulationResult, u: f64) -> Result<(), DampingError> {
     if !r.stop.stopped() {
         return Ok(());
     }
-    match r.summary.response {
-        resp @ (Response::StaticLimit | Response::StrokeLimit | Response::Undetermined) => {
-            Err(DampingError::Limit {
-                velocity_m_s: u,
-                outcome: resp,
-            })
+    let outcome = r.summary.response;
+    Err(if outcome.is_limit() {
+        DampingError::Limit {
+            velocity_m_s: u,
+            outcome,
         }
-        _ => Err(DampingError::Diverged { velocity_m_s: u }),
-    }
+    } else {
+        DampingError::Diverged { velocity_m_s: u }
+    })
 }
 
 /// The perturbation-difference damping at velocity `u` and duty cycle `dc` (signed fraction).

@@ -144,14 +144,16 @@ pub fn floquet_at(
     let mut base = simulation.clone();
     base.duration_s = cycles * period;
     let mut sim = setup(sys, u, &DutyCommand::Step(dc), base)?;
-    let stopped = |r: &crate::simulate::SimulationResult| match r.summary.response {
-        resp @ (Response::StaticLimit | Response::StrokeLimit | Response::Undetermined) => {
+    let stopped = |r: &crate::simulate::SimulationResult| {
+        let outcome = r.summary.response;
+        if outcome.is_limit() {
             FloquetCriterionError::Limit {
                 velocity_m_s: u,
-                outcome: resp,
+                outcome,
             }
+        } else {
+            FloquetCriterionError::Diverged { velocity_m_s: u }
         }
-        _ => FloquetCriterionError::Diverged { velocity_m_s: u },
     };
     let mut first = sim.clone().run()?;
     if first.stop.stopped() {

@@ -72,6 +72,15 @@ impl Response {
         matches!(self, Self::Beating | Self::Diverging)
     }
 
+    /// A static or stroke limit, or undetermined: neither stable nor flutter, so a boundary
+    /// search steps over it.
+    pub fn is_limit(self) -> bool {
+        matches!(
+            self,
+            Self::StaticLimit | Self::StrokeLimit | Self::Undetermined
+        )
+    }
+
     /// The snake_case name, as in the JSON and CSV outputs.
     pub fn name(self) -> &'static str {
         match self {
