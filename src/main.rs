@@ -22,14 +22,8 @@ fn main() -> std::process::ExitCode {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
-            // A cause the message before it already quotes is not repeated.
-            let mut shown = e.to_string();
-            for cause in e.chain().skip(1) {
-                let c = cause.to_string();
-                if !shown.contains(&c) {
-                    eprintln!("  caused by: {c}");
-                }
-                shown = c;
+            for cause in cli::new_causes(&e) {
+                eprintln!("  caused by: {cause}");
             }
             std::process::ExitCode::FAILURE
         }

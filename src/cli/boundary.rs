@@ -429,18 +429,12 @@ impl Sweep<'_> {
     }
 }
 
-/// An error and its causes on one line, a cause left out where the message before it already
-/// quotes it (the error enums wrap their sources as `"context: {source}"`).
+/// An error and its causes on one line ([`super::new_causes`]).
 pub(crate) fn error_text(e: &anyhow::Error) -> String {
-    let mut text = e.to_string();
-    for cause in e.chain().skip(1) {
-        let c = cause.to_string();
-        if !text.contains(&c) {
-            text.push_str(": ");
-            text.push_str(&c);
-        }
-    }
-    text
+    std::iter::once(e.to_string())
+        .chain(super::new_causes(e))
+        .collect::<Vec<_>>()
+        .join(": ")
 }
 
 /// A duty cycle whose search failed: kept in the table (no velocity) with the reason, so one

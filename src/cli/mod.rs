@@ -68,6 +68,21 @@ pub fn run() -> Result<()> {
 }
 
 /// Load and validate a model file (the error names the file, the key and what is allowed).
+/// The causes of `e` that its message and the causes before them do not already quote (the
+/// error enums wrap their sources as `"context: {source}"`, so the chain repeats itself).
+pub(crate) fn new_causes(e: &anyhow::Error) -> Vec<String> {
+    let mut shown = e.to_string();
+    let mut out = Vec::new();
+    for cause in e.chain().skip(1) {
+        let c = cause.to_string();
+        if !shown.contains(&c) {
+            shown.push_str(&c);
+            out.push(c);
+        }
+    }
+    out
+}
+
 pub(crate) fn load_model(path: &std::path::Path) -> Result<pneuflutter::model::Model> {
     Ok(pneuflutter::model::load(path)?)
 }
