@@ -16,10 +16,12 @@ use crate::aero::panels::{PanelGrid, PanelGridSpec};
 use crate::aero::piston::PistonTheory;
 use crate::aero::piston::{PistonAero, PistonIntegrals, WettedFaces};
 use crate::aero::rational::RfaFitter;
+use crate::aero::slender_body::SlenderBodyIntegrals;
 use crate::aero::tabulated::TabulatedQ;
 use crate::aeroelastic::{FlightPoint, StateSpace, rational_state_space, state_space};
 use crate::model::{AeroTheory, Edge, Model, StructureSpec};
 use crate::structure::fin::{FinModes, FinRoot, FinStructure, ThicknessDistribution};
+use crate::structure::missile::{BodyFin, MissileModes, MissileStructure};
 use crate::structure::modal::{ModalModel, ModeShapeField};
 use crate::structure::plate::{EdgeCondition, PlateEdges, PlateModes, RectangularPlate};
 
@@ -53,6 +55,8 @@ pub enum BuiltStructure {
     Plate(PlateModes),
     /// A `[structure.modal]`: matrices given, no geometry (no mode shapes).
     Modal(ModalModel),
+    /// The full missile (half model): body, movable and fixed fin.
+    Missile(MissileModes),
 }
 
 impl BuiltStructure {
@@ -61,15 +65,18 @@ impl BuiltStructure {
             Self::Fin(f) => &f.modal,
             Self::Plate(p) => &p.modal,
             Self::Modal(m) => m,
+            Self::Missile(m) => &m.modal,
         }
     }
 
-    /// The mode shapes on the lifting surface (`None` for a modal model).
+    /// The mode shapes on the lifting surface (the movable fin's for a missile; `None` for a
+    /// modal model).
     pub fn shapes(&self) -> Option<&dyn ModeShapeField> {
         match self {
             Self::Fin(f) => Some(&f.shapes),
             Self::Plate(p) => Some(&p.shapes),
             Self::Modal(_) => None,
+            Self::Missile(m) => Some(&m.movable),
         }
     }
 }
@@ -84,6 +91,9 @@ pub enum SystemAero {
         grid: PanelGrid,
         integrals: PistonIntegrals,
         theory: PistonTheory,
+        /// A missile's body: slender-body dummy panels on the nose
+        /// ([`crate::aero::slender_body`]), Mach-independent.
+        body: Option<SlenderBodyIntegrals>,
     },
     /// A tabulated `Q(ik)` (one or several Mach numbers) and its rational approximation (Eq 5;
     /// Roger's or minimum state, `aerodynamics.rfa`), lag states in the state space.
@@ -176,6 +186,28 @@ pub fn fin_structure(f: &crate::model::FinSpec, pitch_stiffness_nm_per_rad: f64)
     }
 }
 
+/// The finite-element half model of a missile spec, with the actuator spring
+/// `pitch_stiffness_nm_per_rad` on the fin's relative rotation.
+pub fn missile_structure(
+    m: &crate::model::MissileSpec,
+    pitch_stiffness_nm_per_rad: f64,
+) -> MissileStructure {
+    let body_fin = |f: &crate::model::BodyFinSpec| BodyFin {
+        fin: fin_structure(&f.fin, 0.0),
+        root_leading_edge_station_m: f.root_leading_edge_station_m,
+    };
+    MissileStructure {
+        body: m.body.clone(),
+        movable: body_fin(&m.movable_fin),
+        fixed: m.fixed_fin.as_ref().map(body_fin),
+        actuator_backup_station_m: m.actuator_backup_station_m,
+        pitch_spring_nm_per_rad: pitch_stiffness_nm_per_rad,
+        pitch_inertia_kg_m2: m.movable_fin.fin.fictitious_pitch_inertia_kg_m2,
+        n_modes: m.modes,
+        damping_ratio: m.damping_ratio,
+    }
+}
+
 /// The finite-element structure of a fin or plate and the hinge spring in its modes
 /// (`pitch_stiffness_nm_per_rad` overrides the model's; a plate has none): the modes alone, no
 /// aerodynamics.
@@ -208,6 +240,13 @@ pub fn build_structure(
                 damping_ratio: p.damping_ratio,
             };
             (BuiltStructure::Plate(plate.build()?), 0.0)
+        }
+        StructureSpec::Missile(m) => {
+            let k = pitch_stiffness_nm_per_rad.unwrap_or(m.movable_fin.fin.pitch_stiffness_nm_per_rad);
+            (
+                BuiltStructure::Missile(missile_structure(m, k).build()?),
+                k,
+            )
         }
         StructureSpec::TypicalSection(_) => {
             return Err(SystemError::NotPistonModel(
@@ -260,7 +299,35 @@ impl AeroelasticSystem {
         let shapes = structure
             .shapes()
             .expect("fin and plate structures have mode shapes");
-        let integrals = PistonIntegrals::compute(shapes, &grid)?;
+        let mut integrals = PistonIntegrals::compute(shapes, &grid)?;
+        let mut body = None;
+        if let (BuiltStructure::Missile(mm), StructureSpec::Missile(spec)) =
+            (&structure, &model.structure)
+        {
+            // The fixed fin's panels on its own planform, and the body's nose.
+            if let (Some(shapes), Some(f)) = (&mm.fixed, &spec.fixed_fin) {
+                let fixed_grid = PanelGrid::new(
+                    &f.fin.planform,
+                    PanelGridSpec {
+                        n_span: a.panels_span,
+                        n_chord: a.panels_chord,
+                        gauss_order: a.gauss_points,
+                    },
+                )?;
+                let fixed = PistonIntegrals::compute(shapes, &fixed_grid)?;
+                integrals.ww += &fixed.ww;
+                integrals.wx += &fixed.wx;
+            }
+            let b = &spec.body;
+            body = Some(SlenderBodyIntegrals::compute(
+                &mm.body,
+                b.nose_length_m,
+                |x| b.area_slope_at(x),
+                0.5,
+                spec.nose_panels,
+                a.gauss_points,
+            ));
+        }
         Ok(Self {
             model: model.clone(),
             structure,
@@ -268,6 +335,7 @@ impl AeroelasticSystem {
                 grid,
                 integrals,
                 theory: piston_theory,
+                body,
             },
             pitch_stiffness_nm_per_rad: k_theta,
             modal_pitch_spring_nm_per_rad: 0.0,
@@ -388,7 +456,10 @@ impl AeroelasticSystem {
     /// Piston-theory matrices at velocity `velocity_m_s` (Mach from the model's altitude).
     pub fn aero_at(&self, velocity_m_s: f64) -> Result<PistonAero, SystemError> {
         let SystemAero::Piston {
-            integrals, theory, ..
+            integrals,
+            theory,
+            body,
+            ..
         } = &self.aero
         else {
             return Err(SystemError::NotPistonModel(
@@ -401,7 +472,14 @@ impl AeroelasticSystem {
         } else {
             WettedFaces::Both
         };
-        Ok(integrals.at_mach(*theory, faces, mach, self.model.aero.reference_semichord_m)?)
+        let b = self.model.aero.reference_semichord_m;
+        let mut aero = integrals.at_mach(*theory, faces, mach, b)?;
+        if let Some(body) = body {
+            let (real, imag) = body.q(b);
+            aero.q.real += &real;
+            aero.q.imag += &imag;
+        }
+        Ok(aero)
     }
 
     /// The state space of Eq (9) at velocity `velocity_m_s`, and the aerodynamics used.
@@ -481,6 +559,7 @@ impl BuiltStructure {
                     w: vec![Vec::new(); m.n_modes()],
                 };
             }
+            Self::Missile(m) => (&m.movable, m.modal.n_modes()),
         };
         NodalShapes {
             nodes: shapes.mesh().nodes.clone(),

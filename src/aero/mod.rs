@@ -39,6 +39,7 @@ pub mod piston;
 pub mod rational;
 pub mod rfa;
 pub mod rfa_weights;
+pub mod slender_body;
 pub mod strip;
 pub mod tabulated;
 pub mod theodorsen;

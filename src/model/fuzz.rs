@@ -86,6 +86,15 @@ fn check_accepted(m: &Model) {
         }
         StructureSpec::Modal(s) => within(s.mode_names.len(), MAX_MODES),
         StructureSpec::TypicalSection(_) => {}
+        StructureSpec::Missile(s) => {
+            within(s.modes, MAX_MODES);
+            let fins = s.movable_fin.fin.mesh_span * s.movable_fin.fin.mesh_chord
+                + s.fixed_fin
+                    .as_ref()
+                    .map_or(0, |f| f.fin.mesh_span * f.fin.mesh_chord);
+            within(fins, MAX_MESH_ELEMENTS);
+            within(s.body.n_elements, crate::model::limits::MAX_BODY_ELEMENTS);
+        }
     }
     within(m.aero.panels_span * m.aero.panels_chord, MAX_PANELS);
     let a = &m.analysis;

@@ -13,6 +13,13 @@ pub const MAX_MESH_ELEMENTS: usize = 1024;
 /// Why [`MAX_MESH_ELEMENTS`].
 pub const MESH_REASON: &str = "the modes are solved with dense matrices, whose memory grows as the square of the node count: a 32 × 32 mesh already takes about 0.9 GB and 7 s";
 
+/// Largest number of body beam elements and of property stations or lumped masses of a
+/// `[structure.missile]` body.
+pub const MAX_BODY_ELEMENTS: usize = 500;
+pub const MAX_BODY_STATIONS: usize = 1000;
+/// Why [`MAX_BODY_ELEMENTS`].
+pub const BODY_ELEMENTS_REASON: &str = "the body and its fins are solved as one dense eigenproblem; 500 beam elements resolve body bending far beyond the modes a flutter analysis keeps";
+
 /// Largest number of modes (or generalized coordinates of a `[structure.modal]`).
 pub const MAX_MODES: usize = 50;
 /// Why [`MAX_MODES`].

@@ -33,6 +33,84 @@ pub struct RawStructure {
     pub plate: Option<RawPlate>,
     pub typical_section: Option<RawTypicalSection>,
     pub modal: Option<RawModalStructure>,
+    pub missile: Option<RawMissile>,
+}
+
+/// The full missile: a free-free body beam with a movable (forward) fin on a hinge and a fixed
+/// (aft) fin, the half model of a symmetric manoeuvre (`[structure.missile]`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMissile {
+    /// Modes to keep (default 13, the paper's symmetric set).
+    #[serde(default = "thirteen")]
+    pub modes: usize,
+    /// Modal damping ratio of the elastic modes.
+    #[serde(default)]
+    pub damping_ratio: f64,
+    pub body: RawBody,
+    #[serde(default)]
+    pub masses: Vec<RawLumpedMass>,
+    pub movable_fin: RawBodyFin,
+    pub fixed_fin: Option<RawBodyFin>,
+}
+
+/// The body of the whole missile (the half model takes half of it).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBody {
+    pub length_m: f64,
+    pub diameter_m: f64,
+    pub nose_length_m: f64,
+    /// "tangent_ogive" (default) or "cone".
+    pub nose_shape: Option<String>,
+    /// Property stations from the nose tip, m (increasing, 0 to `length_m`).
+    pub stations_m: Vec<f64>,
+    pub bending_stiffness_n_m2: Vec<f64>,
+    pub mass_per_length_kg_m: Vec<f64>,
+    /// Beam elements of the uniform grid (default 40).
+    pub elements: Option<usize>,
+    /// Slender-body dummy panels along the nose (default 8), Gauss points each (default 2).
+    pub nose_panels: Option<usize>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawLumpedMass {
+    pub name: String,
+    pub station_m: f64,
+    pub mass_kg: f64,
+    #[serde(default)]
+    pub pitch_inertia_kg_m2: f64,
+}
+
+/// A fin on the body: the plate keys of `[structure.fin]`, its body station and, for the
+/// movable fin, its hinge, spring, fictitious inertia and actuator backup station.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBodyFin {
+    /// Body station of the fin's root leading edge, m from the nose tip.
+    pub root_leading_edge_station_m: f64,
+    pub root_chord_m: f64,
+    pub tip_chord_m: f64,
+    pub span_m: f64,
+    #[serde(default)]
+    pub sweep_le_deg: f64,
+    pub thickness_root_m: f64,
+    pub thickness_tip_m: Option<f64>,
+    #[serde(default = "one")]
+    pub trailing_edge_thickness_ratio: f64,
+    pub material: RawMaterial,
+    #[serde(default = "one")]
+    pub rear_modulus_ratio: f64,
+    #[serde(default = "half")]
+    pub zone_split_chord_fraction: f64,
+    pub mesh_span: usize,
+    pub mesh_chord: usize,
+    pub hinge_chord_fraction: Option<f64>,
+    pub pitch_stiffness_nm_per_rad: Option<f64>,
+    pub fictitious_pitch_inertia_kg_m2: Option<f64>,
+    /// Body station of the actuator's backup point (default: the hinge station).
+    pub actuator_backup_station_m: Option<f64>,
 }
 
 /// A modal model given directly (modes and matrices from Nastran, ZAERO or a test): the
@@ -237,6 +315,9 @@ fn half() -> f64 {
 }
 fn discharge() -> f64 {
     0.8
+}
+fn thirteen() -> usize {
+    13
 }
 fn two() -> usize {
     2

@@ -108,22 +108,48 @@ impl ModalStructureSpec {
     }
 }
 
+/// A fin on the missile body: its plate and the body station of its root leading edge.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyFinSpec {
+    /// The plate (modes and damping are the missile's; a fixed fin has no hinge spring).
+    pub fin: FinSpec,
+    pub root_leading_edge_station_m: f64,
+}
+
+/// The full missile, half model of a symmetric manoeuvre ([`crate::structure::missile`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MissileSpec {
+    /// The whole missile's body (the half model takes half of it).
+    pub body: crate::structure::body::BodyBeam,
+    /// Slender-body dummy panels along the nose.
+    pub nose_panels: usize,
+    pub movable_fin: BodyFinSpec,
+    pub fixed_fin: Option<BodyFinSpec>,
+    /// Body station of the actuator's backup point, m.
+    pub actuator_backup_station_m: f64,
+    pub modes: usize,
+    pub damping_ratio: f64,
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub enum StructureSpec {
     Fin(FinSpec),
     Plate(PlateSpec),
     TypicalSection(TypicalSectionSpec),
     Modal(ModalStructureSpec),
+    Missile(MissileSpec),
 }
 
 impl StructureSpec {
-    /// The lifting-surface planform (`None` for a modal model, which has no geometry).
+    /// The lifting-surface planform (the movable fin's for a missile; `None` for a modal
+    /// model, which has no geometry).
     pub fn planform(&self) -> Option<Planform> {
         match self {
             Self::Fin(f) => Some(f.planform),
             Self::Plate(p) => Some(Planform::rectangle(p.length_m, p.width_m)),
             Self::TypicalSection(t) => Some(Planform::rectangle(2.0 * t.semichord_m, 1.0)),
             Self::Modal(_) => None,
+            Self::Missile(m) => Some(m.movable_fin.fin.planform),
         }
     }
 }

@@ -224,12 +224,13 @@ impl Checker {
             raw.plate.is_some(),
             raw.typical_section.is_some(),
             raw.modal.is_some(),
+            raw.missile.is_some(),
         ];
         match given.iter().filter(|g| **g).count() {
             0 => Err(ModelError::Missing {
                 file: self.file.clone(),
                 key: "structure.fin".into(),
-                why: "give one of [structure.fin], [structure.plate], [structure.typical_section] or [structure.modal]"
+                why: "give one of [structure.fin], [structure.plate], [structure.typical_section], [structure.modal] or [structure.missile]"
                     .into(),
             }),
             1 => {
@@ -239,6 +240,8 @@ impl Checker {
                     self.plate(p).map(StructureSpec::Plate)
                 } else if let Some(m) = raw.modal {
                     self.modal(m).map(StructureSpec::Modal)
+                } else if let Some(m) = raw.missile {
+                    self.missile(m).map(StructureSpec::Missile)
                 } else {
                     let t = raw.typical_section.expect("exactly one structure table is given");
                     self.typical_section(t).map(StructureSpec::TypicalSection)
@@ -246,7 +249,7 @@ impl Checker {
             }
             _ => Err(ModelError::Inconsistent {
                 file: self.file.clone(),
-                message: "more than one of [structure.fin], [structure.plate], [structure.typical_section], [structure.modal] is given; give exactly one".into(),
+                message: "more than one of [structure.fin], [structure.plate], [structure.typical_section], [structure.modal], [structure.missile] is given; give exactly one".into(),
             }),
         }
     }
@@ -277,7 +280,12 @@ impl Checker {
     }
 
     fn fin(&self, f: RawFin) -> Result<FinSpec, ModelError> {
-        let k = |s: &str| format!("structure.fin.{s}");
+        self.fin_at("structure.fin", f)
+    }
+
+    /// A fin's plate keys under the table `table` (`structure.fin`, `structure.missile.movable_fin`).
+    fn fin_at(&self, table: &str, f: RawFin) -> Result<FinSpec, ModelError> {
+        let k = |s: &str| format!("{table}.{s}");
         let root = self.positive(&k("root_chord_m"), f.root_chord_m)?;
         let tip = self.positive(&k("tip_chord_m"), f.tip_chord_m)?;
         let span = self.positive(&k("span_m"), f.span_m)?;
@@ -297,12 +305,7 @@ impl Checker {
             (2, MAX_MESH_ELEMENTS / 2),
             MESH_REASON,
         )?;
-        self.mesh(
-            "structure.fin.mesh_span × mesh_chord",
-            mesh_span,
-            mesh_chord,
-            modes,
-        )?;
+        self.mesh(&k("mesh_span × mesh_chord"), mesh_span, mesh_chord, modes)?;
         Ok(FinSpec {
             planform: Planform {
                 root_chord_m: root,
@@ -318,7 +321,7 @@ impl Checker {
                 0.01,
                 1.99,
             )?,
-            material: self.material("structure.fin.material", f.material)?,
+            material: self.material(&k("material"), f.material)?,
             rear_modulus_ratio: self.within(
                 &k("rear_modulus_ratio"),
                 f.rear_modulus_ratio,
@@ -468,7 +471,7 @@ impl Checker {
                 return Err(self.out_of_range(
                     &k("theory"),
                     "\"strip\"",
-                    "\"first_order\" or \"mach_corrected\" for a [structure.plate]; Theodorsen strip theory needs a [structure.fin]",
+                    "\"first_order\" or \"mach_corrected\" for a [structure.plate] or a [structure.missile]; Theodorsen strip theory needs a [structure.fin]",
                 ));
             }
             ("first_order", _) => AeroTheory::Piston(PistonTheory::FirstOrder),
@@ -915,6 +918,226 @@ impl Checker {
                 0.0,
                 1.0,
             )?,
+        })
+    }
+
+    fn missile(&self, m: RawMissile) -> Result<MissileSpec, ModelError> {
+        use crate::structure::body::{BodyBeam, LumpedMass, NoseShape};
+        let k = |s: &str| format!("structure.missile.{s}");
+        let modes = self.count(&k("modes"), m.modes, (1, MAX_MODES), MODES_REASON)?;
+        let damping_ratio = self.within(&k("damping_ratio"), m.damping_ratio, 0.0, 0.5)?;
+        let b = &m.body;
+        let kb = |s: &str| format!("structure.missile.body.{s}");
+        let length = self.positive(&kb("length_m"), b.length_m)?;
+        let diameter = self.positive(&kb("diameter_m"), b.diameter_m)?;
+        let nose_length = self.positive(&kb("nose_length_m"), b.nose_length_m)?;
+        if nose_length > length {
+            return Err(self.out_of_range(
+                &kb("nose_length_m"),
+                nose_length,
+                &format!("a number > 0 and ≤ the body length {}", num(length)),
+            ));
+        }
+        let nose = match b.nose_shape.as_deref().unwrap_or("tangent_ogive") {
+            "tangent_ogive" => NoseShape::TangentOgive,
+            "cone" => NoseShape::Cone,
+            other => {
+                return Err(self.out_of_range(
+                    &kb("nose_shape"),
+                    format!("\"{other}\""),
+                    "\"tangent_ogive\" or \"cone\"",
+                ));
+            }
+        };
+        let n_st = b.stations_m.len();
+        if !(2..=MAX_BODY_STATIONS).contains(&n_st) {
+            return Err(self.out_of_range(
+                &kb("stations_m"),
+                format!("{n_st} stations"),
+                &format!("2 to {MAX_BODY_STATIONS} stations, the first 0 and the last the body length"),
+            ));
+        }
+        for (i, w) in b.stations_m.windows(2).enumerate() {
+            if !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0]) {
+                return Err(self.out_of_range(
+                    &format!("{}[{}]", kb("stations_m"), i + 1),
+                    w[1],
+                    "stations increasing from 0 to the body length",
+                ));
+            }
+        }
+        let (first, last) = (b.stations_m[0], b.stations_m[n_st - 1]);
+        if first != 0.0 || (last - length).abs() > 1e-9 * length {
+            return Err(self.out_of_range(
+                &kb("stations_m"),
+                format!("[{}, …, {}]", num(first), num(last)),
+                &format!("stations from 0 to the body length {}", num(length)),
+            ));
+        }
+        for (key, values) in [
+            ("bending_stiffness_n_m2", &b.bending_stiffness_n_m2),
+            ("mass_per_length_kg_m", &b.mass_per_length_kg_m),
+        ] {
+            if values.len() != n_st {
+                return Err(self.out_of_range(
+                    &kb(key),
+                    format!("{} values", values.len()),
+                    &format!("one value per station ({n_st})"),
+                ));
+            }
+            for (i, &v) in values.iter().enumerate() {
+                self.positive(&format!("{}[{i}]", kb(key)), v)?;
+            }
+        }
+        let elements = self.count(
+            &kb("elements"),
+            b.elements.unwrap_or(40),
+            (4, MAX_BODY_ELEMENTS),
+            BODY_ELEMENTS_REASON,
+        )?;
+        let nose_panels = self.count(
+            &kb("nose_panels"),
+            b.nose_panels.unwrap_or(8),
+            (1, MAX_PANELS_PER_SIDE),
+            PANELS_REASON,
+        )?;
+        let on_body = |key: &str, x: f64| -> Result<f64, ModelError> {
+            self.bounded(
+                key,
+                x,
+                (0.0, length),
+                "a station on the body, from the nose tip (0) to the base",
+            )
+        };
+        let mut masses = Vec::with_capacity(m.masses.len());
+        if m.masses.len() > MAX_BODY_STATIONS {
+            return Err(self.out_of_range(
+                &k("masses"),
+                format!("{} masses", m.masses.len()),
+                &format!("at most {MAX_BODY_STATIONS}"),
+            ));
+        }
+        for (i, lm) in m.masses.into_iter().enumerate() {
+            let km = |s: &str| format!("structure.missile.masses[{i}].{s}");
+            masses.push(LumpedMass {
+                station_m: on_body(&km("station_m"), lm.station_m)?,
+                mass_kg: self.positive(&km("mass_kg"), lm.mass_kg)?,
+                pitch_inertia_kg_m2: self
+                    .non_negative(&km("pitch_inertia_kg_m2"), lm.pitch_inertia_kg_m2)?,
+                name: lm.name,
+            });
+        }
+        let fin = |table: &str, f: RawBodyFin, movable: bool| -> Result<BodyFinSpec, ModelError> {
+            let kf = |s: &str| format!("{table}.{s}");
+            if !movable {
+                for (key, given) in [
+                    ("hinge_chord_fraction", f.hinge_chord_fraction.is_some()),
+                    ("pitch_stiffness_nm_per_rad", f.pitch_stiffness_nm_per_rad.is_some()),
+                    (
+                        "fictitious_pitch_inertia_kg_m2",
+                        f.fictitious_pitch_inertia_kg_m2.is_some(),
+                    ),
+                    ("actuator_backup_station_m", f.actuator_backup_station_m.is_some()),
+                ] {
+                    if given {
+                        return Err(ModelError::Inconsistent {
+                            file: self.file.clone(),
+                            message: format!(
+                                "{}: the fixed fin is attached rigidly and has no hinge or actuator; these keys belong to structure.missile.movable_fin",
+                                kf(key)
+                            ),
+                        });
+                    }
+                }
+            }
+            let hinge = match (movable, f.hinge_chord_fraction) {
+                (true, None) => {
+                    return Err(ModelError::Missing {
+                        file: self.file.clone(),
+                        key: kf("hinge_chord_fraction"),
+                        why: "the movable fin pitches about its hinge line (a fraction of the root chord from its leading edge)".into(),
+                    });
+                }
+                (_, h) => h.unwrap_or(0.5),
+            };
+            let station = on_body(&kf("root_leading_edge_station_m"), f.root_leading_edge_station_m)?;
+            let raw = RawFin {
+                root_chord_m: f.root_chord_m,
+                tip_chord_m: f.tip_chord_m,
+                span_m: f.span_m,
+                sweep_le_deg: f.sweep_le_deg,
+                thickness_root_m: f.thickness_root_m,
+                thickness_tip_m: f.thickness_tip_m,
+                trailing_edge_thickness_ratio: f.trailing_edge_thickness_ratio,
+                material: f.material,
+                rear_modulus_ratio: f.rear_modulus_ratio,
+                zone_split_chord_fraction: f.zone_split_chord_fraction,
+                hinge_chord_fraction: hinge,
+                mesh_span: f.mesh_span,
+                mesh_chord: f.mesh_chord,
+                modes: 1,
+                damping_ratio: damping_ratio,
+                pitch_stiffness_nm_per_rad: f.pitch_stiffness_nm_per_rad.unwrap_or(0.0),
+                fictitious_pitch_inertia_kg_m2: f.fictitious_pitch_inertia_kg_m2.unwrap_or(0.0),
+            };
+            let mut spec = self.fin_at(table, raw)?;
+            spec.modes = modes;
+            if station + spec.planform.root_chord_m > length {
+                return Err(self.out_of_range(
+                    &kf("root_leading_edge_station_m"),
+                    station,
+                    &format!(
+                        "a station with the root chord ({}) on the body: at most {}",
+                        num(spec.planform.root_chord_m),
+                        num(length - spec.planform.root_chord_m)
+                    ),
+                ));
+            }
+            Ok(BodyFinSpec {
+                fin: spec,
+                root_leading_edge_station_m: station,
+            })
+        };
+        let backup = m.movable_fin.actuator_backup_station_m;
+        let movable_fin = fin("structure.missile.movable_fin", m.movable_fin, true)?;
+        let fixed_fin = m
+            .fixed_fin
+            .map(|f| fin("structure.missile.fixed_fin", f, false))
+            .transpose()?;
+        let elements_of = |f: &BodyFinSpec| f.fin.mesh_span * f.fin.mesh_chord;
+        let fin_elements = elements_of(&movable_fin) + fixed_fin.as_ref().map_or(0, elements_of);
+        if fin_elements > MAX_MESH_ELEMENTS {
+            return Err(ModelError::Inconsistent {
+                file: self.file.clone(),
+                message: format!(
+                    "structure.missile.movable_fin and fixed_fin meshes: {fin_elements} plate elements in all; the limit is {MAX_MESH_ELEMENTS} because {MESH_REASON}"
+                ),
+            });
+        }
+        let hinge_station = movable_fin.root_leading_edge_station_m
+            + movable_fin.fin.hinge_chord_fraction * movable_fin.fin.planform.root_chord_m;
+        let actuator_backup_station_m = match backup {
+            Some(x) => on_body("structure.missile.movable_fin.actuator_backup_station_m", x)?,
+            None => hinge_station,
+        };
+        Ok(MissileSpec {
+            body: BodyBeam {
+                length_m: length,
+                diameter_m: diameter,
+                nose_length_m: nose_length,
+                nose,
+                stations_m: b.stations_m.clone(),
+                bending_stiffness_n_m2: b.bending_stiffness_n_m2.clone(),
+                mass_per_length_kg_m: b.mass_per_length_kg_m.clone(),
+                masses,
+                n_elements: elements,
+            },
+            nose_panels,
+            movable_fin,
+            fixed_fin,
+            actuator_backup_station_m,
+            modes,
+            damping_ratio,
         })
     }
 

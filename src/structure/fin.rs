@@ -221,8 +221,11 @@ impl FinStructure {
         Ok(())
     }
 
-    /// Mesh, assemble, constrain the root and solve the lowest `n_modes` modes.
-    pub fn build(&self) -> Result<FinModes, StructureError> {
+    /// The fin's mesh (fin coordinates: x from the root leading edge, y from the root), one
+    /// plate section per element, and the plate's mass (kg).
+    pub(crate) fn mesh_sections(
+        &self,
+    ) -> Result<(QuadMesh, Vec<PlateSection>, f64), StructureError> {
         self.validate()?;
         let p = self.planform;
         let mesh = QuadMesh::structured(self.n_chord, self.n_span, |u, v| {
@@ -259,6 +262,13 @@ impl FinStructure {
                 thickness_m: h,
             });
         }
+        Ok((mesh, sections, mass_kg))
+    }
+
+    /// Mesh, assemble, constrain the root and solve the lowest `n_modes` modes.
+    pub fn build(&self) -> Result<FinModes, StructureError> {
+        let p = self.planform;
+        let (mesh, sections, mass_kg) = self.mesh_sections()?;
         let hinge_x_m = self.hinge_chord_fraction * p.root_chord_m;
         let n_full = PLATE_DOFS_PER_NODE * mesh.n_nodes();
         let mut tb = DofTransformBuilder::new(n_full);

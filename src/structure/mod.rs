@@ -12,6 +12,7 @@
 
 pub mod assembly;
 pub mod beam;
+pub mod body;
 pub mod constraints;
 pub mod describe;
 pub mod eigen;
@@ -19,6 +20,7 @@ pub mod error;
 pub mod fem;
 pub mod fin;
 pub mod mesh;
+pub mod missile;
 pub mod modal;
 pub mod modes;
 pub mod plate;

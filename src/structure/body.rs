@@ -1,0 +1,296 @@
+//! The missile body: a free-free Euler–Bernoulli beam along x (bending in the x-z plane, heave
+//! and pitch), its property table, lumped masses and the nose shape that the slender-body
+//! aerodynamics integrates (the paper's "Full Missile Model", Fig 1b).
+//!
+//! x runs from the nose tip (x = 0) aft; w is positive up, so a nose-up body rotation is
+//! θ_b = −∂w/∂x. Bending stiffness `EI(x)` and mass per length `m(x)` are given at stations and
+//! interpolated linearly; each element takes its mid-point value. Lumped masses (motor,
+//! warhead, seeker, electronics) add `m` on a node's `w` and their pitch inertia on its slope
+//! DOF. The nodes are the union of a uniform grid of `n_elements` elements and every station
+//! the model names (property stations, lumped masses, fin attachments, the actuator backup),
+//! so an attachment is always a node.
+
+use faer::Mat;
+
+use crate::structure::assembly::{BEAM_DOFS_PER_NODE, assemble_beam};
+use crate::structure::fem::beam::hermite;
+use crate::structure::modal::ModeShapeField;
+
+/// A point mass on the body axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LumpedMass {
+    pub name: String,
+    pub station_m: f64,
+    pub mass_kg: f64,
+    /// Pitch inertia about its own centre, kg·m².
+    pub pitch_inertia_kg_m2: f64,
+}
+
+/// The nose shape (a body of revolution of the body's diameter).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NoseShape {
+    /// Radius linear in x.
+    Cone,
+    /// Tangent ogive: a circular arc tangent to the cylinder at the nose's end.
+    TangentOgive,
+}
+
+/// The body beam of the whole missile (the half model takes half of it; see
+/// [`crate::structure::missile`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyBeam {
+    pub length_m: f64,
+    pub diameter_m: f64,
+    pub nose_length_m: f64,
+    pub nose: NoseShape,
+    /// Property stations, increasing, the first 0 and the last `length_m`.
+    pub stations_m: Vec<f64>,
+    pub bending_stiffness_n_m2: Vec<f64>,
+    pub mass_per_length_kg_m: Vec<f64>,
+    pub masses: Vec<LumpedMass>,
+    /// Elements of the uniform grid (more where stations fall between its nodes).
+    pub n_elements: usize,
+}
+
+/// Two stations closer than this fraction of the body length are one node.
+const SAME_NODE: f64 = 1e-9;
+
+impl BodyBeam {
+    /// Linear interpolation of a station table at x.
+    fn interpolate(&self, values: &[f64], x: f64) -> f64 {
+        let s = &self.stations_m;
+        let i = s.partition_point(|&v| v <= x).clamp(1, s.len() - 1);
+        let t = (x - s[i - 1]) / (s[i] - s[i - 1]);
+        values[i - 1] + t * (values[i] - values[i - 1])
+    }
+
+    /// Bending stiffness at x, N·m².
+    pub fn bending_stiffness_at(&self, x_m: f64) -> f64 {
+        self.interpolate(&self.bending_stiffness_n_m2, x_m)
+    }
+
+    /// Mass per length at x, kg/m.
+    pub fn mass_per_length_at(&self, x_m: f64) -> f64 {
+        self.interpolate(&self.mass_per_length_kg_m, x_m)
+    }
+
+    /// Node stations: the uniform grid, the property stations, the lumped masses and `extra`.
+    pub fn nodes(&self, extra: &[f64]) -> Vec<f64> {
+        let l = self.length_m;
+        let ne = self.n_elements.max(1);
+        let mut x: Vec<f64> = (0..=ne).map(|i| l * i as f64 / ne as f64).collect();
+        x.extend(self.stations_m.iter().copied());
+        x.extend(self.masses.iter().map(|m| m.station_m));
+        x.extend(extra.iter().copied());
+        x.sort_by(f64::total_cmp);
+        x.dedup_by(|a, b| (*a - *b).abs() <= SAME_NODE * l);
+        x
+    }
+
+    /// The index of the node at station `x_m` (a station given to [`Self::nodes`]).
+    pub fn node_at(nodes: &[f64], x_m: f64) -> usize {
+        let i = nodes.partition_point(|&v| v < x_m);
+        match (i.checked_sub(1), nodes.get(i)) {
+            (Some(a), Some(&b)) if (x_m - nodes[a]).abs() < (b - x_m).abs() => a,
+            (_, Some(_)) => i,
+            (Some(a), None) => a,
+            (None, None) => 0,
+        }
+    }
+
+    /// `(K, M)` of the beam on `nodes`, the lumped masses on their nodes, each scaled by
+    /// `share` (½ for the half model of a symmetric manoeuvre).
+    pub fn matrices(&self, nodes: &[f64], share: f64) -> (Mat<f64>, Mat<f64>) {
+        let mid = |e: usize| 0.5 * (nodes[e] + nodes[e + 1]);
+        let ne = nodes.len() - 1;
+        let ei: Vec<f64> = (0..ne)
+            .map(|e| share * self.bending_stiffness_at(mid(e)))
+            .collect();
+        let mpl: Vec<f64> = (0..ne)
+            .map(|e| share * self.mass_per_length_at(mid(e)))
+            .collect();
+        let (k, mut m) = assemble_beam(nodes, &ei, &mpl);
+        for lm in &self.masses {
+            let n = Self::node_at(nodes, lm.station_m);
+            m[(BEAM_DOFS_PER_NODE * n, BEAM_DOFS_PER_NODE * n)] += share * lm.mass_kg;
+            m[(BEAM_DOFS_PER_NODE * n + 1, BEAM_DOFS_PER_NODE * n + 1)] +=
+                share * lm.pitch_inertia_kg_m2;
+        }
+        (k, m)
+    }
+
+    /// Mass of the whole body (beam and lumped masses), kg, by the same element rule as the
+    /// mass matrix.
+    pub fn mass_kg(&self, nodes: &[f64]) -> f64 {
+        let beam: f64 = nodes
+            .windows(2)
+            .map(|w| (w[1] - w[0]) * self.mass_per_length_at(0.5 * (w[0] + w[1])))
+            .sum();
+        beam + self.masses.iter().map(|m| m.mass_kg).sum::<f64>()
+    }
+
+    /// Radius of the body at x (the nose, then the cylinder), m.
+    pub fn radius_at(&self, x_m: f64) -> f64 {
+        let (r, l) = (0.5 * self.diameter_m, self.nose_length_m);
+        if x_m >= l {
+            return r;
+        }
+        let x = x_m.max(0.0);
+        match self.nose {
+            NoseShape::Cone => r * x / l,
+            NoseShape::TangentOgive => {
+                let rho = (r * r + l * l) / (2.0 * r);
+                (rho * rho - (l - x).powi(2)).sqrt() - (rho - r)
+            }
+        }
+    }
+
+    /// `dS/dx` of the cross-section area `S = π r²` of the whole body at x, m (0 on the
+    /// cylinder): slender-body theory's normal-force distribution per unit angle of attack and
+    /// dynamic pressure is `2 dS/dx`.
+    pub fn area_slope_at(&self, x_m: f64) -> f64 {
+        let (r, l) = (0.5 * self.diameter_m, self.nose_length_m);
+        if !(0.0..l).contains(&x_m) {
+            return 0.0;
+        }
+        let dr = match self.nose {
+            NoseShape::Cone => r / l,
+            NoseShape::TangentOgive => {
+                let rho = (r * r + l * l) / (2.0 * r);
+                (l - x_m) / (rho * rho - (l - x_m).powi(2)).sqrt()
+            }
+        };
+        2.0 * std::f64::consts::PI * self.radius_at(x_m) * dr
+    }
+}
+
+/// Body mode shapes: Hermite interpolation of nodal `(w, ∂w/∂x)` between the body nodes;
+/// independent of y. Points outside the body are clamped to its ends.
+#[derive(Debug, Clone)]
+pub struct BodyModeShapes {
+    nodes: Vec<f64>,
+    n_modes: usize,
+    /// Full body vectors, `2 n_nodes × n_modes`.
+    full: Mat<f64>,
+}
+
+impl BodyModeShapes {
+    pub fn new(nodes: Vec<f64>, full: Mat<f64>) -> Self {
+        debug_assert_eq!(full.nrows(), BEAM_DOFS_PER_NODE * nodes.len());
+        Self {
+            n_modes: full.ncols(),
+            nodes,
+            full,
+        }
+    }
+
+    /// Node stations, m.
+    pub fn nodes(&self) -> &[f64] {
+        &self.nodes
+    }
+
+    /// Nodal deflection `w` of mode j at every node, m per unit generalized coordinate.
+    pub fn nodal_w(&self, j: usize) -> Vec<f64> {
+        (0..self.nodes.len())
+            .map(|n| self.full[(BEAM_DOFS_PER_NODE * n, j)])
+            .collect()
+    }
+
+    /// Nose-up rotation `θ_b = −∂w/∂x` of mode j at node n, rad per unit coordinate.
+    pub fn nodal_pitch(&self, n: usize, j: usize) -> f64 {
+        -self.full[(BEAM_DOFS_PER_NODE * n + 1, j)]
+    }
+}
+
+impl ModeShapeField for BodyModeShapes {
+    fn n_modes(&self) -> usize {
+        self.n_modes
+    }
+
+    fn eval(&self, x_m: f64, _y_m: f64, w: &mut [f64], slope: &mut [f64]) {
+        let nodes = &self.nodes;
+        let x = x_m.clamp(nodes[0], nodes[nodes.len() - 1]);
+        let e = nodes
+            .partition_point(|&v| v <= x)
+            .clamp(1, nodes.len() - 1)
+            - 1;
+        let le = nodes[e + 1] - nodes[e];
+        let (n, dn) = hermite((x - nodes[e]) / le, le);
+        for j in 0..self.n_modes {
+            let (mut wj, mut sj) = (0.0, 0.0);
+            for a in 0..4 {
+                let u = self.full[(BEAM_DOFS_PER_NODE * e + a, j)];
+                wj += n[a] * u;
+                sj += dn[a] * u;
+            }
+            w[j] = wj;
+            slope[j] = sj;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn body(nose: NoseShape) -> BodyBeam {
+        BodyBeam {
+            length_m: 3.0,
+            diameter_m: 0.2,
+            nose_length_m: 0.6,
+            nose,
+            stations_m: vec![0.0, 1.0, 3.0],
+            bending_stiffness_n_m2: vec![1.0e5, 3.0e5, 3.0e5],
+            mass_per_length_kg_m: vec![10.0, 30.0, 20.0],
+            masses: vec![LumpedMass {
+                name: "warhead".into(),
+                station_m: 1.234,
+                mass_kg: 5.0,
+                pitch_inertia_kg_m2: 0.1,
+            }],
+            n_elements: 10,
+        }
+    }
+
+    /// The nose's area slope integrates to the base area (∫₀ᴸ dS/dx dx = π R²), for both
+    /// shapes; the cone's area centroid of dS/dx lies at 2L/3 (slender-body centre of
+    /// pressure of a cone, Nielsen, "Missile Aerodynamics", 1960, §3).
+    #[test]
+    fn nose_area_slope_integrates_to_the_base_area() {
+        for nose in [NoseShape::Cone, NoseShape::TangentOgive] {
+            let b = body(nose);
+            let (n, l) = (20_000, b.nose_length_m);
+            let (mut s, mut sx) = (0.0, 0.0);
+            for i in 0..n {
+                let x = (i as f64 + 0.5) * l / n as f64;
+                s += b.area_slope_at(x) * l / n as f64;
+                sx += x * b.area_slope_at(x) * l / n as f64;
+            }
+            let base = std::f64::consts::PI * 0.01;
+            assert!((s - base).abs() < 1e-6 * base, "{nose:?}: {s} vs {base}");
+            if nose == NoseShape::Cone {
+                assert!((sx / s - 2.0 * l / 3.0).abs() < 1e-6);
+            }
+            assert!((b.radius_at(l) - 0.1).abs() < 1e-12 && b.radius_at(0.0).abs() < 1e-12);
+        }
+    }
+
+    /// Nodes include every station; the mass matrix's total translational mass is the body
+    /// mass (rigid heave: 1ᵀ M_ww 1 = ∫ m dx + Σ m_k for the consistent Hermite mass).
+    #[test]
+    fn nodes_include_the_stations_and_the_mass_matrix_carries_the_mass() {
+        let b = body(NoseShape::Cone);
+        let nodes = b.nodes(&[0.777]);
+        for x in [0.0, 1.0, 1.234, 0.777, 3.0] {
+            let n = BodyBeam::node_at(&nodes, x);
+            assert!((nodes[n] - x).abs() < 1e-12, "{x}");
+        }
+        let (_, m) = b.matrices(&nodes, 1.0);
+        let heave: f64 = (0..nodes.len())
+            .flat_map(|i| (0..nodes.len()).map(move |j| (i, j)))
+            .map(|(i, j)| m[(2 * i, 2 * j)])
+            .sum();
+        assert!((heave - b.mass_kg(&nodes)).abs() < 1e-9 * heave);
+    }
+}
