@@ -56,7 +56,7 @@ pub enum BuiltStructure {
     /// A `[structure.modal]`: matrices given, no geometry (no mode shapes).
     Modal(ModalModel),
     /// The full missile (half model): body, movable and fixed fin.
-    Missile(MissileModes),
+    Missile(Box<MissileModes>),
 }
 
 impl BuiltStructure {
@@ -242,11 +242,9 @@ pub fn build_structure(
             (BuiltStructure::Plate(plate.build()?), 0.0)
         }
         StructureSpec::Missile(m) => {
-            let k = pitch_stiffness_nm_per_rad.unwrap_or(m.movable_fin.fin.pitch_stiffness_nm_per_rad);
-            (
-                BuiltStructure::Missile(missile_structure(m, k).build()?),
-                k,
-            )
+            let k =
+                pitch_stiffness_nm_per_rad.unwrap_or(m.movable_fin.fin.pitch_stiffness_nm_per_rad);
+            (BuiltStructure::Missile(Box::new(missile_structure(m, k).build()?)), k)
         }
         StructureSpec::TypicalSection(_) => {
             return Err(SystemError::NotPistonModel(

@@ -75,9 +75,7 @@ impl SlenderBodyIntegrals {
         let n = self.ww.nrows();
         (
             Mat::from_fn(n, n, |i, j| -2.0 * self.wx[(i, j)]),
-            Mat::from_fn(n, n, |i, j| {
-                -2.0 / reference_semichord_m * self.ww[(i, j)]
-            }),
+            Mat::from_fn(n, n, |i, j| -2.0 / reference_semichord_m * self.ww[(i, j)]),
         )
     }
 }

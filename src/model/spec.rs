@@ -137,7 +137,7 @@ pub enum StructureSpec {
     Plate(PlateSpec),
     TypicalSection(TypicalSectionSpec),
     Modal(ModalStructureSpec),
-    Missile(MissileSpec),
+    Missile(Box<MissileSpec>),
 }
 
 impl StructureSpec {

@@ -241,7 +241,7 @@ impl Checker {
                 } else if let Some(m) = raw.modal {
                     self.modal(m).map(StructureSpec::Modal)
                 } else if let Some(m) = raw.missile {
-                    self.missile(m).map(StructureSpec::Missile)
+                    self.missile(m).map(|s| StructureSpec::Missile(Box::new(s)))
                 } else {
                     let t = raw.typical_section.expect("exactly one structure table is given");
                     self.typical_section(t).map(StructureSpec::TypicalSection)
@@ -954,7 +954,9 @@ impl Checker {
             return Err(self.out_of_range(
                 &kb("stations_m"),
                 format!("{n_st} stations"),
-                &format!("2 to {MAX_BODY_STATIONS} stations, the first 0 and the last the body length"),
+                &format!(
+                    "2 to {MAX_BODY_STATIONS} stations, the first 0 and the last the body length"
+                ),
             ));
         }
         for (i, w) in b.stations_m.windows(2).enumerate() {
@@ -1032,12 +1034,18 @@ impl Checker {
             if !movable {
                 for (key, given) in [
                     ("hinge_chord_fraction", f.hinge_chord_fraction.is_some()),
-                    ("pitch_stiffness_nm_per_rad", f.pitch_stiffness_nm_per_rad.is_some()),
+                    (
+                        "pitch_stiffness_nm_per_rad",
+                        f.pitch_stiffness_nm_per_rad.is_some(),
+                    ),
                     (
                         "fictitious_pitch_inertia_kg_m2",
                         f.fictitious_pitch_inertia_kg_m2.is_some(),
                     ),
-                    ("actuator_backup_station_m", f.actuator_backup_station_m.is_some()),
+                    (
+                        "actuator_backup_station_m",
+                        f.actuator_backup_station_m.is_some(),
+                    ),
                 ] {
                     if given {
                         return Err(ModelError::Inconsistent {
@@ -1060,7 +1068,10 @@ impl Checker {
                 }
                 (_, h) => h.unwrap_or(0.5),
             };
-            let station = on_body(&kf("root_leading_edge_station_m"), f.root_leading_edge_station_m)?;
+            let station = on_body(
+                &kf("root_leading_edge_station_m"),
+                f.root_leading_edge_station_m,
+            )?;
             let raw = RawFin {
                 root_chord_m: f.root_chord_m,
                 tip_chord_m: f.tip_chord_m,
@@ -1076,7 +1087,7 @@ impl Checker {
                 mesh_span: f.mesh_span,
                 mesh_chord: f.mesh_chord,
                 modes: 1,
-                damping_ratio: damping_ratio,
+                damping_ratio,
                 pitch_stiffness_nm_per_rad: f.pitch_stiffness_nm_per_rad.unwrap_or(0.0),
                 fictitious_pitch_inertia_kg_m2: f.fictitious_pitch_inertia_kg_m2.unwrap_or(0.0),
             };

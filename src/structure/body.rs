@@ -211,10 +211,7 @@ impl ModeShapeField for BodyModeShapes {
     fn eval(&self, x_m: f64, _y_m: f64, w: &mut [f64], slope: &mut [f64]) {
         let nodes = &self.nodes;
         let x = x_m.clamp(nodes[0], nodes[nodes.len() - 1]);
-        let e = nodes
-            .partition_point(|&v| v <= x)
-            .clamp(1, nodes.len() - 1)
-            - 1;
+        let e = nodes.partition_point(|&v| v <= x).clamp(1, nodes.len() - 1) - 1;
         let le = nodes[e + 1] - nodes[e];
         let (n, dn) = hermite((x - nodes[e]) / le, le);
         for j in 0..self.n_modes {

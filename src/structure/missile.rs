@@ -106,8 +106,11 @@ pub struct MissileModes {
     pub layout: MissileLayout,
     /// Independent DOFs after constraints.
     pub n_dofs: usize,
-    /// Body heave at the centre of mass (m) and nose-up body pitch (rad) per unit generalized
-    /// coordinate of each mode (the rigid body's motion, for the time histories).
+    /// Mean-axis rigid-body motion per unit generalized coordinate of each mode: the heave of
+    /// the centre of mass (m, `hᵀ M φ_j / m`) and the nose-up rotation about it (rad,
+    /// `pᵀ M φ_j / I`, `h`, `p` the rigid heave and pitch-about-the-centre-of-mass fields).
+    /// Times the modal velocities they give the half model's linear momentum / m and angular
+    /// momentum / I.
     pub body_heave: Vec<f64>,
     pub body_pitch: Vec<f64>,
 }
@@ -298,9 +301,10 @@ impl MissileStructure {
                 Some(FIN_PITCH_NAME) => set.vectors[(theta, j)] < 0.0,
                 _ if pitch_like => set.vectors[(theta, j)] < 0.0,
                 _ => {
-                    let peak = w_rows.iter().map(|&i| full[(i, j)]).fold(0.0f64, |a, b| {
-                        if b.abs() > a.abs() { b } else { a }
-                    });
+                    let peak = w_rows
+                        .iter()
+                        .map(|&i| full[(i, j)])
+                        .fold(0.0f64, |a, b| if b.abs() > a.abs() { b } else { a });
                     peak < 0.0
                 }
             };
@@ -348,10 +352,24 @@ impl MissileStructure {
                 } else {
                     // The fin's deflection relative to its root's rigid motion.
                     let (which, label, mesh, at, x0, root) = if e_mov >= e_fix {
-                        (0, "movable fin", &mov_mesh, parts.movable, mov.root_leading_edge_station_m, h)
+                        (
+                            0,
+                            "movable fin",
+                            &mov_mesh,
+                            parts.movable,
+                            mov.root_leading_edge_station_m,
+                            h,
+                        )
                     } else {
                         let (f, mesh, ..) = fixed.as_ref().expect("fixed-fin energy is > 0");
-                        (1, "fixed fin", mesh, parts.fixed, f.root_leading_edge_station_m, attach.expect("a fixed fin has an attachment"))
+                        (
+                            1,
+                            "fixed fin",
+                            mesh,
+                            parts.fixed,
+                            f.root_leading_edge_station_m,
+                            attach.expect("a fixed fin has an attachment"),
+                        )
                     };
                     let wr = full[(parts.body + BEAM_DOFS_PER_NODE * root, j)];
                     let mut sr = full[(parts.body + BEAM_DOFS_PER_NODE * root + 1, j)];
@@ -394,11 +412,17 @@ impl MissileStructure {
         // Pitch field w = −x: first moment −Σ m x.
         let x_cg = -inner(heave, pitch) / mass;
         let pitch_inertia = inner(pitch, pitch) - mass * x_cg * x_cg;
+        // Mean-axis rigid-body motion of each mode: the heave of the centre of mass and the
+        // rotation about it that carry the mode's linear and angular momentum.
+        let pitch_cg: Vec<f64> = pitch.iter().zip(heave).map(|(p, h)| p + x_cg * h).collect();
+        let body_heave: Vec<f64> = (0..n)
+            .map(|j| inner(&column(&set.vectors, j), heave) / mass)
+            .collect();
+        let body_pitch: Vec<f64> = (0..n)
+            .map(|j| inner(&column(&set.vectors, j), &pitch_cg) / pitch_inertia)
+            .collect();
         let body_rows = Mat::from_fn(n_body, n, |i, j| full[(parts.body + i, j)]);
         let body = BodyModeShapes::new(nodes.clone(), body_rows);
-        let mut w_cg = vec![0.0; n];
-        let mut s_cg = vec![0.0; n];
-        crate::structure::modal::ModeShapeField::eval(&body, x_cg, 0.0, &mut w_cg, &mut s_cg);
         let movable = PlateModeShapes::from_full_vectors(
             mov_mesh,
             &Mat::from_fn(km.nrows(), n, |i, j| full[(parts.movable + i, j)]),
@@ -424,8 +448,155 @@ impl MissileStructure {
                 half_model_pitch_inertia_kg_m2: pitch_inertia,
             },
             n_dofs: t.n_reduced(),
-            body_heave: w_cg,
-            body_pitch: s_cg.iter().map(|s| -s).collect(),
+            body_heave,
+            body_pitch,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Planform;
+    use crate::structure::body::{LumpedMass, NoseShape};
+    use crate::structure::modal::ModeKind;
+
+    fn fin(density_kg_m3: f64, hinge: f64) -> FinStructure {
+        let mut f = FinStructure::uniform(
+            Planform::rectangle(0.1, 0.1),
+            0.003,
+            71e9,
+            0.33,
+            density_kg_m3,
+            hinge,
+        );
+        (f.n_span, f.n_chord) = (6, 4);
+        f
+    }
+
+    fn missile(body: BodyBeam, n_modes: usize) -> MissileStructure {
+        MissileStructure {
+            body,
+            movable: BodyFin {
+                fin: fin(2800.0, 0.3),
+                root_leading_edge_station_m: 0.8,
+            },
+            fixed: Some(BodyFin {
+                fin: fin(2800.0, 0.5),
+                root_leading_edge_station_m: 2.6,
+            }),
+            actuator_backup_station_m: 1.1,
+            pitch_spring_nm_per_rad: 0.0,
+            pitch_inertia_kg_m2: 0.0,
+            n_modes,
+            damping_ratio: 0.02,
+        }
+    }
+
+    fn uniform_body(elements: usize) -> BodyBeam {
+        BodyBeam {
+            length_m: 3.0,
+            diameter_m: 0.2,
+            nose_length_m: 0.5,
+            nose: NoseShape::TangentOgive,
+            stations_m: vec![0.0, 3.0],
+            bending_stiffness_n_m2: vec![4e5, 4e5],
+            mass_per_length_kg_m: vec![30.0, 30.0],
+            masses: Vec::new(),
+            n_elements: elements,
+        }
+    }
+
+    /// A uniform free-free body with (almost) massless fins: its bending frequencies are the
+    /// free-free beam's, `f = λ²/(2π L²) √(EI/m)` with λ = 4.73004, 7.85320, 10.99561, 14.13717
+    /// (Blevins, "Formulas for Natural Frequency and Mode Shape", 1979, Table 8-1), and its
+    /// three rigid modes are the known shapes at zero frequency.
+    #[test]
+    fn uniform_free_free_body_matches_blevins() {
+        let mut s = missile(uniform_body(40), 7);
+        s.movable.fin = fin(1.0, 0.3);
+        s.fixed.as_mut().unwrap().fin = fin(1.0, 0.5);
+        let m = s.build().unwrap();
+        let names: Vec<&str> = m
+            .modal
+            .modes
+            .iter()
+            .map(|m| m.description.as_str())
+            .collect();
+        assert_eq!(
+            &names[..3],
+            &[BODY_HEAVE_NAME, BODY_PITCH_NAME, FIN_PITCH_NAME]
+        );
+        assert!(
+            m.modal.modes[..3]
+                .iter()
+                .all(|m| m.kind == ModeKind::Rigid && m.frequency_hz == 0.0)
+        );
+        let scale = (4e5f64 / 30.0).sqrt() / (std::f64::consts::TAU * 9.0);
+        for (k, lambda) in [4.73004074f64, 7.85320462, 10.99560784, 14.13716549]
+            .iter()
+            .enumerate()
+        {
+            let f = m.modal.modes[3 + k].frequency_hz;
+            let exact = lambda * lambda * scale;
+            assert!(
+                (f - exact).abs() < 2e-5 * exact,
+                "mode {}: {f} vs {exact}",
+                k + 1
+            );
+            assert_eq!(
+                m.modal.modes[3 + k].description,
+                format!("{} body bending", ordinal(k + 1))
+            );
+        }
+        // The half model: half the beam's mass, centre of mass at mid-length, pitch inertia
+        // m L²/12 (the two fins weigh 6e-5 kg).
+        assert!((m.layout.half_model_mass_kg - 45.0).abs() < 1e-4);
+        assert!((m.layout.center_of_mass_station_m - 1.5).abs() < 1e-5);
+        assert!((m.layout.half_model_pitch_inertia_kg_m2 - 45.0 * 9.0 / 12.0).abs() < 1e-3);
+    }
+
+    /// The actuator is internal: a moment impulse on the relative rotation (generalized
+    /// impulse `r`, so `ξ'_j = r_j` for mass-normalized modes) leaves the half model's linear
+    /// and angular momentum at zero, with the backup away from the hinge too. The same moment
+    /// applied to the fin alone (the fin's absolute rotation `r + θ_b(backup)`) gives the
+    /// angular momentum of an external impulse, `1/I` per unit impulse.
+    #[test]
+    fn the_actuator_moment_is_internal() {
+        let mut body = uniform_body(30);
+        body.masses.push(LumpedMass {
+            name: "warhead".into(),
+            station_m: 0.9,
+            mass_kg: 20.0,
+            pitch_inertia_kg_m2: 0.2,
+        });
+        for backup in [1.1, 0.8 + 0.03] {
+            let mut s = missile(body.clone(), 13);
+            s.actuator_backup_station_m = backup;
+            let m = s.build().unwrap();
+            let r = &m.modal.relative_pitch;
+            let linear: f64 = r.iter().zip(&m.body_heave).map(|(a, b)| a * b).sum();
+            let angular: f64 = r.iter().zip(&m.body_pitch).map(|(a, b)| a * b).sum();
+            let scale: f64 = r
+                .iter()
+                .zip(&m.body_pitch)
+                .map(|(a, b)| (a * b).abs())
+                .sum::<f64>()
+                + 1.0 / m.layout.half_model_pitch_inertia_kg_m2;
+            assert!(
+                linear.abs() < 1e-10 * scale && angular.abs() < 1e-10 * scale,
+                "{linear} {angular}"
+            );
+            // The fin-only moment: θ_fin = r + θ_b at the backup station.
+            let k = BodyBeam::node_at(m.body.nodes(), m.layout.actuator_backup_station_m);
+            let external: f64 = (0..r.len())
+                .map(|j| (r[j] + m.body.nodal_pitch(k, j)) * m.body_pitch[j])
+                .sum();
+            let expected = 1.0 / m.layout.half_model_pitch_inertia_kg_m2;
+            assert!(
+                (external - expected).abs() < 1e-9 * expected,
+                "{external} vs {expected}"
+            );
+        }
     }
 }
