@@ -244,7 +244,10 @@ pub fn build_structure(
         StructureSpec::Missile(m) => {
             let k =
                 pitch_stiffness_nm_per_rad.unwrap_or(m.movable_fin.fin.pitch_stiffness_nm_per_rad);
-            (BuiltStructure::Missile(Box::new(missile_structure(m, k).build()?)), k)
+            (
+                BuiltStructure::Missile(Box::new(missile_structure(m, k).build()?)),
+                k,
+            )
         }
         StructureSpec::TypicalSection(_) => {
             return Err(SystemError::NotPistonModel(

@@ -131,7 +131,14 @@ pub fn lowest_modes(
     let mu = evd.S().column_vector();
     let u = evd.U();
     let mu_desc: Vec<f64> = (0..n).map(|j| mu[n - 1 - j]).collect();
-    if mu_desc.iter().any(|&v| v.is_nan() || v <= 0.0) {
+    // The highest modes (smallest μ) of a stiff, badly scaled model (a missile body 1000
+    // times stiffer beside thin fins: μ down to −2e-7 μ_max, measured) may come out slightly
+    // negative; they are orthogonal to the wanted modes and do not touch them. A clearly
+    // negative μ is an indefinite M; the wanted modes must have μ > 0.
+    let noise = 1e-6 * mu_desc[0].abs();
+    if mu_desc.iter().any(|&v| v.is_nan() || v < -noise)
+        || mu_desc[..n_modes].iter().any(|&v| v <= 0.0)
+    {
         return Err(StructureError::MassNotPositiveDefinite { index: 0 });
     }
     let mut vectors = Mat::<f64>::from_fn(n, n_modes, |i, j| u[(i, n - 1 - j)]);
