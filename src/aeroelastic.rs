@@ -53,6 +53,95 @@ pub struct StateSpace {
     pub c: Mat<f64>,
 }
 
+/// Relative singular value below which a direction of [`StateSpace::neutral_directions`] is
+/// null (rows equilibrated; an exact rigid-body invariance sits at round-off, 1e-16).
+const NEUTRAL_TOLERANCE: f64 = 1e-10;
+
+impl StateSpace {
+    /// The neutral translations of the state: the largest subspace `W` that the outputs do not
+    /// see (`C w = 0`) and that `A` maps into itself nilpotently (`A W ⊂ W`, eigenvalue 0), as
+    /// an orthonormal basis. Nothing the actuator feels depends on a component along `W`, and a
+    /// shift along `W` only shifts the state along `W`: `F(z + w) − F(z) ∈ W` for the one-cycle
+    /// map. A missile has two: its heave displacement (no force depends on it), and the pitch
+    /// angle with the heave velocity `U` times it (a steady pull-up: the angle of attack
+    /// `θ − h'/U` unchanged; exact for first-order piston theory, whose rate and slope terms
+    /// carry one coefficient). A clamped fin has none.
+    ///
+    /// Found as null vectors of `[(I − W Wᵀ) A; C; Wᵀ]` (rows equilibrated), added while new
+    /// ones appear (the Jordan chain of eigenvalue 0).
+    pub fn neutral_directions(&self) -> Vec<Vec<f64>> {
+        let m = self.a.nrows();
+        let mut basis: Vec<Vec<f64>> = Vec::new();
+        while basis.len() < m {
+            let k = basis.len();
+            let rows = m + self.c.nrows() + k;
+            let mut s = Mat::<f64>::zeros(rows, m);
+            for i in 0..m {
+                for j in 0..m {
+                    s[(i, j)] = self.a[(i, j)];
+                }
+            }
+            // (I − W Wᵀ) A: subtract w (wᵀ A) for each basis vector.
+            for w in &basis {
+                let wa: Vec<f64> = (0..m)
+                    .map(|j| (0..m).map(|i| w[i] * self.a[(i, j)]).sum())
+                    .collect();
+                for i in 0..m {
+                    for j in 0..m {
+                        s[(i, j)] -= w[i] * wa[j];
+                    }
+                }
+            }
+            for r in 0..self.c.nrows() {
+                for j in 0..m {
+                    s[(m + r, j)] = self.c[(r, j)];
+                }
+            }
+            for (q, w) in basis.iter().enumerate() {
+                for j in 0..m {
+                    s[(m + self.c.nrows() + q, j)] = w[j];
+                }
+            }
+            for i in 0..rows {
+                let norm = (0..m).map(|j| s[(i, j)] * s[(i, j)]).sum::<f64>().sqrt();
+                if norm > 0.0 {
+                    for j in 0..m {
+                        s[(i, j)] /= norm;
+                    }
+                }
+            }
+            let Ok(svd) = s.thin_svd() else {
+                break;
+            };
+            let sigma = svd.S().column_vector();
+            let top = sigma[0];
+            let v = svd.V();
+            let found: Vec<Vec<f64>> = (0..m)
+                .filter(|&j| sigma[j] <= NEUTRAL_TOLERANCE * top)
+                .map(|j| (0..m).map(|i| v[(i, j)]).collect())
+                .collect();
+            if found.is_empty() || top == 0.0 {
+                break;
+            }
+            for mut f in found {
+                for w in &basis {
+                    let c: f64 = f.iter().zip(w).map(|(a, b)| a * b).sum();
+                    f.iter_mut().zip(w).for_each(|(a, b)| *a -= c * b);
+                }
+                let n = f.iter().map(|a| a * a).sum::<f64>().sqrt();
+                if n > 0.5 {
+                    f.iter_mut().for_each(|a| *a /= n);
+                    basis.push(f);
+                }
+            }
+            if basis.len() == k {
+                break;
+            }
+        }
+        basis
+    }
+}
+
 /// Errors building a state space.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum StateSpaceError {

@@ -34,6 +34,8 @@ pub enum FloquetCriterionError {
     Simulation(#[from] SimulationError),
     #[error("Floquet analysis: {0}")]
     Floquet(#[from] FloquetError),
+    #[error("state space: {0}")]
+    System(#[from] crate::system::SystemError),
     #[error("the Floquet criterion does not apply: {0}")]
     NotPeriodic(&'static str),
     #[error(
@@ -208,6 +210,18 @@ pub fn floquet_at(
     let template = first.final_gas;
     let mut z0 = first.final_state.clone();
     z0.extend_from_slice(&template.gas_mass_kg);
+    // A free-free structure (the missile) drifts along its neutral translations (heave, a
+    // steady pull-up): the map is taken modulo them, `G(z) = P F(P z)` with `P` the orthogonal
+    // projection off them, so the orbit is the fixed point of the quotient map and the
+    // translations give multipliers 0 instead of a singular Newton step.
+    let neutral = sys.time_state_space(u)?.neutral_directions();
+    let project = move |z: &mut [f64]| {
+        for v in &neutral {
+            let c: f64 = v.iter().zip(z.iter()).map(|(a, b)| a * b).sum();
+            z.iter_mut().zip(v).for_each(|(x, a)| *x -= c * a);
+        }
+    };
+    project(&mut z0[..n2]);
     let block_max = |r: std::ops::Range<usize>| z0[r].iter().fold(0.0f64, |m, v| m.max(v.abs()));
     // Displacements ξ (and aerodynamic lag states, in the units of ξ) then rates ξ'.
     let n = sys.modal().n_modes();
@@ -235,7 +249,9 @@ pub fn floquet_at(
         evaluations += 1;
         let mut gas = template;
         gas.gas_mass_kg = [z[n2], z[n2 + 1]];
-        sim.restart_from(z[..n2].to_vec(), gas, period)?;
+        let mut start = z[..n2].to_vec();
+        project(&mut start);
+        sim.restart_from(start, gas, period)?;
         let r = sim.run()?;
         if r.stop.stopped() {
             left_guard = true;
@@ -246,6 +262,7 @@ pub fn floquet_at(
             });
         }
         out[..n2].copy_from_slice(&r.final_state);
+        project(&mut out[..n2]);
         out[n2..].copy_from_slice(&r.final_gas.gas_mass_kg);
         Ok(())
     };
