@@ -6,6 +6,21 @@
 /// peak bin. The samples must be uniform in time.
 /// `None` for fewer than 8 samples, a band without two grid points, or a flat signal.
 pub fn dominant_frequency_hz(time_s: &[f64], x: &[f64], f_lo: f64, f_hi: f64) -> Option<f64> {
+    dominant_component(time_s, x, f_lo, f_hi).map(|c| c.frequency_hz)
+}
+
+/// A sinusoidal component of a signal: its frequency and amplitude (half its peak-to-peak).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Component {
+    pub frequency_hz: f64,
+    /// In the signal's unit.
+    pub amplitude: f64,
+}
+
+/// The dominant component in `[f_lo, f_hi]` Hz (as [`dominant_frequency_hz`]), with its
+/// amplitude `2 |X(f)| / Σ h_k` (the Hann window's coherent gain; exact for a steady tone whose
+/// frequency is the peak, an average over the record for a decaying one).
+pub fn dominant_component(time_s: &[f64], x: &[f64], f_lo: f64, f_hi: f64) -> Option<Component> {
     let n = time_s.len().min(x.len());
     if n < 8 || !(f_hi > f_lo && f_lo >= 0.0) {
         return None;
@@ -72,7 +87,14 @@ pub fn dominant_frequency_hz(time_s: &[f64], x: &[f64], f_lo: f64, f_hi: f64) ->
             p1 = power(x1);
         }
     }
-    Some(0.5 * (a + b))
+    let f = 0.5 * (a + b);
+    let gain: f64 = (0..n)
+        .map(|k| 0.5 - 0.5 * (std::f64::consts::TAU * k as f64 / (n - 1) as f64).cos())
+        .sum();
+    Some(Component {
+        frequency_hz: f,
+        amplitude: 2.0 * power(f).sqrt() / gain,
+    })
 }
 
 #[cfg(test)]
@@ -90,6 +112,23 @@ mod tests {
             .collect();
         let f = dominant_frequency_hz(&t, &x, 25.0, 500.0).expect("a peak");
         assert!((f - 141.3).abs() < 0.1, "{f}");
+    }
+
+    /// Two steady tones 2 sin(2π 4.5 t) + 0.05 sin(2π 200 t): each band finds its tone and
+    /// amplitude (the Hann window's coherent-gain correction, exact for a tone on its peak).
+    #[test]
+    fn components_in_bands_have_their_amplitudes() {
+        let t: Vec<f64> = (0..20000).map(|k| k as f64 * 1e-4).collect();
+        let w = std::f64::consts::TAU;
+        let x: Vec<f64> = t
+            .iter()
+            .map(|&t| 2.0 * (w * 4.5 * t).sin() + 0.05 * (w * 200.0 * t).sin())
+            .collect();
+        let low = dominant_component(&t, &x, 1.0, 12.0).unwrap();
+        let high = dominant_component(&t, &x, 100.0, 400.0).unwrap();
+        assert!((low.frequency_hz - 4.5).abs() < 1e-3 && (low.amplitude - 2.0).abs() < 2e-3);
+        assert!((high.frequency_hz - 200.0).abs() < 1e-3);
+        assert!((high.amplitude - 0.05).abs() < 1e-3, "{high:?}");
     }
 
     #[test]

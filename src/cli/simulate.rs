@@ -1,6 +1,12 @@
 //! `pneuflutter simulate MODEL --velocity U --dc DC [--duration T] [--dt DT]
 //! [--friction|--no-friction] [--json] [--out DIR]`: the coupled nonlinear time response to a
 //! pneumatic DC step at `t = 0` (paper Figs 2-4), its response class and saw-tooth summary.
+//!
+//! On a `[structure.missile]` (the paper's Fig 10) the pitch is the fin-root angle relative to
+//! the body; time_history.csv adds the body's mean-axis heave (`body_heave_m`, the centre of
+//! mass) and pitch (`body_pitch_deg`), and the note and oscillations.json give the three
+//! oscillations of the fin-root angle: the short period (1-12 Hz), the pneumatic saw tooth
+//! (0.8-1.2 f_p) and the fin pitch (100-400 Hz), each the dominant component of its band.
 
 use std::path::PathBuf;
 
@@ -11,7 +17,8 @@ use pneuflutter::report::write_json;
 use pneuflutter::simulate::{
     DutyCommand, SimulationOptions, SimulationResult, options_for_model, simulate,
 };
-use pneuflutter::system::AeroelasticSystem;
+use pneuflutter::boundary::frequency::dominant_component;
+use pneuflutter::system::{AeroelasticSystem, BuiltStructure};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -103,11 +110,78 @@ fn check(a: &Args, dc: f64, duration: f64, dt: f64) -> Result<()> {
     Ok(())
 }
 
+/// One oscillation of the fin-root angle: the dominant component of a band.
+#[derive(serde::Serialize)]
+struct Oscillation {
+    name: &'static str,
+    band_hz: [f64; 2],
+    frequency_hz: f64,
+    amplitude_deg: f64,
+}
+
+/// A missile's body motion and the oscillations of its fin-root angle (module docs).
+struct MissileResponse {
+    body_heave_m: Vec<f64>,
+    body_pitch_deg: Vec<f64>,
+    oscillations: Vec<Oscillation>,
+}
+
+fn missile_response(sys: &AeroelasticSystem, r: &SimulationResult) -> Option<MissileResponse> {
+    let BuiltStructure::Missile(m) = &sys.structure else {
+        return None;
+    };
+    let h = &r.history;
+    let combine = |per_mode: &[f64], scale: f64| -> Vec<f64> {
+        (0..h.len())
+            .map(|k| scale * per_mode.iter().zip(&h.modal).map(|(c, x)| c * x[k]).sum::<f64>())
+            .collect()
+    };
+    let f_p = sys.model.actuator.map_or(25.0, |a| a.pwm_frequency_hz);
+    let bands: [(&'static str, [f64; 2]); 3] = [
+        ("short period", [1.0, 12.0]),
+        ("pneumatic", [0.8 * f_p, 1.2 * f_p]),
+        ("fin pitch", [100.0, 400.0]),
+    ];
+    let oscillations = bands
+        .into_iter()
+        .filter_map(|(name, band)| {
+            dominant_component(&h.time_s, &h.fin_pitch_deg, band[0], band[1]).map(|c| {
+                Oscillation {
+                    name,
+                    band_hz: band,
+                    frequency_hz: c.frequency_hz,
+                    amplitude_deg: c.amplitude,
+                }
+            })
+        })
+        .collect();
+    Some(MissileResponse {
+        body_heave_m: combine(&m.body_heave, 1.0),
+        body_pitch_deg: combine(&m.body_pitch, 180.0 / std::f64::consts::PI),
+        oscillations,
+    })
+}
+
 /// Write the CSV, the plots and the summary into `dir`.
-fn write_outputs(dir: &std::path::Path, r: &SimulationResult, title: &str) -> Result<()> {
+fn write_outputs(
+    dir: &std::path::Path,
+    r: &SimulationResult,
+    title: &str,
+    missile: Option<&MissileResponse>,
+) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let h = &r.history;
-    h.table().write_csv(&dir.join("time_history.csv"))?;
+    let mut table = h.table();
+    if let Some(m) = missile {
+        table.columns.push("body_heave_m".into());
+        table.columns.push("body_pitch_deg".into());
+        for (k, row) in table.rows.iter_mut().enumerate() {
+            row.push(m.body_heave_m[k]);
+            row.push(m.body_pitch_deg[k]);
+        }
+        write_json(&dir.join("oscillations.json"), &m.oscillations)?;
+    }
+    table.write_csv(&dir.join("time_history.csv"))?;
     let pts = |y: &[f64]| h.time_s.iter().cloned().zip(y.iter().cloned()).collect();
     let s = &r.summary;
     let dc = s
@@ -177,13 +251,22 @@ pub fn run(a: Args) -> Result<()> {
         DutyCommand::Step(dc / 100.0)
     };
     let r = simulate(&sys, a.velocity, &command, options).context("time simulation failed")?;
+    let missile = missile_response(&sys, &r);
     if let Some(dir) = &a.out {
-        write_outputs(dir, &r, &model.name)?;
+        write_outputs(dir, &r, &model.name, missile.as_ref())?;
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&r.summary)?);
     } else {
         print_human(&r);
+        if let Some(m) = &missile {
+            for o in &m.oscillations {
+                println!(
+                    "  fin-root angle, {} ({:.0}-{:.0} Hz): {:.3} Hz, amplitude {:.4} deg",
+                    o.name, o.band_hz[0], o.band_hz[1], o.frequency_hz, o.amplitude_deg
+                );
+            }
+        }
     }
     Ok(())
 }
