@@ -2,12 +2,22 @@
 //! 10, …, 100 % without and with O-ring friction (1 s runs at Δt = 1e-4 s, 5 m/s then 1 m/s
 //! steps from 500 m/s up to the model's 1000 m/s), duty cycles in parallel (rayon).
 //! Also the Floquet boundary (Newton shooting + monodromy, bisection to 0.05 m/s) at DC 5-95 %.
+//!
+//! `floquet boundary DC 40 %/<modes>` (issue 18): the Floquet boundary at DC 40 % of the
+//! clamped fin with 5, 10, 20 and 40 modes at its largest allowed Δt (from 535 m/s in 5 m/s
+//! steps, bisection to 0.05 m/s). Criterion times 5 and 10 modes; 20 and 40 (seconds to
+//! minutes each) are timed once by a plain loop, printed. Only these:
+//! `cargo bench --bench boundary -- "floquet boundary DC 40"`.
 //! Run with `cargo bench --bench boundary`; figures go to docs/performance.md.
+
+#[path = "common/fin.rs"]
+mod fin;
 
 use std::hint::black_box;
 use std::path::Path;
+use std::time::Instant;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use pneuflutter::boundary::floquet::{FloquetOptions, FloquetProtocol, floquet_boundary};
 use pneuflutter::boundary::{PaperProtocol, paper_boundary, sweep_duty_cycles};
 use pneuflutter::model::load;
@@ -70,9 +80,40 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
+/// The Floquet boundary at DC 40 % per model size (see the module doc).
+fn floquet_sizes(c: &mut Criterion) {
+    let mut g = c.benchmark_group("floquet boundary DC 40 %");
+    g.sample_size(10);
+    let mut once = Vec::new();
+    for modes in fin::SIZES {
+        let (sys, simulation) = fin::fin(modes);
+        let p = FloquetProtocol {
+            velocity_start_m_s: 535.0,
+            velocity_max_m_s: 600.0,
+            coarse_step_m_s: 5.0,
+            tolerance_m_s: 0.05,
+            simulation,
+            floquet: FloquetOptions::default(),
+        };
+        if modes <= 10 {
+            g.bench_with_input(BenchmarkId::from_parameter(modes), &p, |b, p| {
+                b.iter(|| black_box(floquet_boundary(&sys, 0.4, p).expect("boundary")))
+            });
+        } else {
+            let start = Instant::now();
+            let r = floquet_boundary(&sys, 0.4, &p).expect("boundary");
+            once.push((modes, start.elapsed().as_secs_f64(), r.flutter_velocity_m_s));
+        }
+    }
+    g.finish();
+    for (modes, s, u) in once {
+        println!("floquet boundary DC 40 %, {modes} modes: {s:.2} s (one run), boundary {u:?} m/s");
+    }
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().without_plots();
-    targets = bench
+    targets = bench, floquet_sizes
 }
 criterion_main!(benches);

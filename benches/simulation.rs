@@ -4,15 +4,24 @@
 //! Criterion reports the time per run and, as throughput, structural steps per second
 //! (ns per step = 1e9 / that rate; simulations per second = rate / 5000); a plain timing loop
 //! afterwards prints both directly (best of five batches, setup and classification included).
+//!
+//! `per step/<modes>` (issue 18): one PWM cycle (0.04 s) of the clamped fin with 5, 10, 20 and
+//! 40 modes (10-80 states) at its largest allowed Δt, 500 m/s, DC 40 %, no friction, from a
+//! simulator that has run once (its sub-step discretizations cached); the
+//! throughput is coupled steps per second, and a timing loop prints ns per step (best of five
+//! batches). Only these: `cargo bench --bench simulation -- "per step"`.
 //! Run with `cargo bench --bench simulation`; figures go to docs/performance.md.
+
+#[path = "common/fin.rs"]
+mod fin;
 
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use pneuflutter::model::load;
-use pneuflutter::simulate::{DutyCommand, SimulationOptions, options_for_model, simulate};
+use pneuflutter::simulate::{DutyCommand, SimulationOptions, options_for_model, setup, simulate};
 use pneuflutter::system::AeroelasticSystem;
 
 fn bench(c: &mut Criterion) {
@@ -67,9 +76,52 @@ fn bench(c: &mut Criterion) {
     }
 }
 
+/// One PWM cycle per model size (see the module doc).
+fn per_step(c: &mut Criterion) {
+    let cmd = DutyCommand::Step(0.4);
+    let mut g = c.benchmark_group("per step");
+    let mut timing = Vec::new();
+    for modes in fin::SIZES {
+        let (sys, options) = fin::fin(modes);
+        let dt = options.time_step_s;
+        let o = SimulationOptions {
+            duration_s: 0.04,
+            ..options
+        };
+        let steps = (o.duration_s / dt).round() as u64;
+        let mut sim = setup(&sys, 500.0, &cmd, o).expect("set-up");
+        // One run first: the sub-steps a switch cuts are discretized on the first cycle and
+        // cached (an exponential of the (n + 1)-square augmented matrix each, milliseconds at 80
+        // states), as in the Floquet map, which runs one simulator cycle after cycle.
+        sim.run().expect("runs");
+        g.throughput(Throughput::Elements(steps));
+        g.bench_with_input(BenchmarkId::from_parameter(modes), &sim, |b, sim| {
+            b.iter(|| black_box(sim.clone().run().expect("runs")))
+        });
+        let runs = (20_000 / steps).max(1);
+        let best = (0..5)
+            .map(|_| {
+                let start = Instant::now();
+                for _ in 0..runs {
+                    black_box(sim.clone().run().expect("runs"));
+                }
+                start.elapsed().as_secs_f64() / runs as f64
+            })
+            .fold(f64::INFINITY, f64::min);
+        timing.push((modes, dt, best * 1e9 / steps as f64));
+    }
+    g.finish();
+    for (modes, dt, ns) in timing {
+        println!(
+            "per step, {modes} modes ({} states), dt {dt:.3e} s: {ns:.0} ns per coupled step",
+            2 * modes
+        );
+    }
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).without_plots();
-    targets = bench
+    targets = bench, per_step
 }
 criterion_main!(benches);

@@ -14,6 +14,15 @@
 //! product gives the free response and its pitch and rate — and the output sensitivities
 //! `c_pitch·Γ`, `c_rate·Γ` precomputed: the predictor–corrector needs the end-of-step pitch and
 //! rate for several trial moments, which are then scalar updates of the free response's.
+//!
+//! **Any size.** For the even sizes up to [`UNROLLED_STATES`] states the product is unrolled
+//! for the size (the accumulators in registers). Otherwise the `n + 2` rows are padded with zero rows to a multiple
+//! of [`ROW_PAD`] and the product runs over blocks of 16 (then 8) rows, each block's
+//! accumulators in registers across all the columns (a column-major axpy the compiler
+//! vectorizes: 4 × 4 lanes under the AVX copy of the time marching, 8 × 2 on the baseline).
+//! Every entry is still summed over the columns in order from `0` — the same operations in the
+//! same order as the unrolled kernels and the plain loop before — so the results are bit for bit
+//! those of the plain loop at every size (unit test), on any thread count.
 
 use faer::Mat;
 
@@ -23,6 +32,13 @@ use crate::linalg::zoh::{Discrete, discretize};
 
 /// Sub-step pairs kept for reuse.
 pub const CACHE_CAPACITY: usize = 32;
+
+/// The largest state size with an unrolled product.
+pub const UNROLLED_STATES: usize = 20;
+
+/// For the other sizes, `Φ`'s `n + 2` rows are stored padded with zeros to a multiple of
+/// this (so the row blocks of the product are full).
+pub const ROW_PAD: usize = 8;
 
 /// Two sub-step lengths closer than this fraction of `Δt` share one `Φ, Γ` (the step error is
 /// then ~1e-9 of one step's change).
@@ -45,8 +61,11 @@ pub struct StructuralStepper {
 #[derive(Debug, Clone)]
 struct Transition {
     dt_s: f64,
-    /// `[Φ; c_pitch Φ; c_rate Φ]`, column-major (n + 2) × n.
+    /// `[Φ; c_pitch Φ; c_rate Φ]`, column-major (n + 2) × n; for a size without an unrolled
+    /// product each column padded with zeros to `rows` entries.
     phi: Vec<f64>,
+    /// The stored rows per column: `n + 2`, or that rounded up to a multiple of [`ROW_PAD`].
+    rows: usize,
     /// `Γ` (the hinge-moment column).
     gamma: Vec<f64>,
     /// `c_pitch·Γ` and `c_rate·Γ`.
@@ -58,11 +77,13 @@ impl Transition {
     fn new(d: &Discrete, pitch_row: &[f64], rate_row: &[f64]) -> Self {
         let n = d.phi.nrows();
         let dot = |row: &[f64], col: &[f64]| row.iter().zip(col).map(|(c, g)| c * g).sum();
-        let mut phi = Vec::with_capacity((n + 2) * n);
+        let rows = padded_rows(n);
+        let mut phi = Vec::with_capacity(rows * n);
         for j in 0..n {
             let col: Vec<f64> = (0..n).map(|i| d.phi[(i, j)]).collect();
             let outputs = [dot(pitch_row, &col), dot(rate_row, &col)];
             phi.extend(col.into_iter().chain(outputs));
+            phi.resize(rows * (j + 1), 0.0);
         }
         let gamma: Vec<f64> = (0..n).map(|i| d.gamma[(i, 0)]).collect();
         Self {
@@ -70,8 +91,23 @@ impl Transition {
             pitch_per_moment: dot(pitch_row, &gamma),
             rate_per_moment: dot(rate_row, &gamma),
             phi,
+            rows,
             gamma,
         }
+    }
+}
+
+/// Whether `n` states have an unrolled product (the even sizes up to [`UNROLLED_STATES`]).
+fn unrolled(n: usize) -> bool {
+    (2..=UNROLLED_STATES).contains(&n) && n.is_multiple_of(2)
+}
+
+/// The stored rows of `[Φ; c_pitch Φ; c_rate Φ]` for `n` states (see [`ROW_PAD`]).
+fn padded_rows(n: usize) -> usize {
+    if unrolled(n) {
+        n + 2
+    } else {
+        (n + 2).div_ceil(ROW_PAD) * ROW_PAD
     }
 }
 
@@ -163,13 +199,14 @@ impl StructuralStepper {
     /// [`Self::pitch_of`] and [`Self::rate_of`] of `out` up to round-off).
     #[inline(always)]
     pub fn free_with_outputs(&self, l: StepLength, x: &[f64], out: &mut [f64]) -> (f64, f64) {
-        let phi = &self.transition(l).phi;
+        let tr = self.transition(l);
+        let phi = &tr.phi;
         // Fixed sizes unroll into registers; the sums are the same in every variant.
         macro_rules! sized {
             ($($n:literal)*) => {
                 match out.len() {
                     $($n if x.len() == $n => mat_vec::<$n, { $n + 2 }>(phi, x, out),)*
-                    _ => mat_vec_any(phi, x, out),
+                    _ => mat_vec_blocked(phi, tr.rows, x, out),
                 }
             };
         }
@@ -240,23 +277,70 @@ impl StructuralStepper {
     }
 }
 
-/// `out = Φ x` and the two output rows for the column-major `[Φ; c_pitch Φ; c_rate Φ]`,
-/// accumulating column by column.
-fn mat_vec_any(phi: &[f64], x: &[f64], out: &mut [f64]) -> (f64, f64) {
-    let rows = out.len() + 2;
+/// `out = Φ x` and the two output rows for the column-major `[Φ; c_pitch Φ; c_rate Φ]` stored
+/// with `rows` (≥ n + 2) entries per column, accumulating column by column: the plain loop, the
+/// reference of the blocked and unrolled kernels (same sums in the same order).
+#[cfg(test)]
+fn mat_vec_any(phi: &[f64], rows: usize, x: &[f64], out: &mut [f64]) -> (f64, f64) {
+    let n = out.len();
     out.fill(0.0);
     let mut outputs = (0.0, 0.0);
     for (col, &xj) in phi[..rows * x.len()].chunks_exact(rows).zip(x) {
         for (o, &p) in out.iter_mut().zip(col) {
             *o += p * xj;
         }
-        outputs.0 += col[rows - 2] * xj;
-        outputs.1 += col[rows - 1] * xj;
+        outputs.0 += col[n] * xj;
+        outputs.1 += col[n + 1] * xj;
     }
     outputs
 }
 
+/// [`mat_vec_any`] by blocks of rows, for `phi` padded to `rows`, a multiple of [`ROW_PAD`]
+/// (module doc): each block's `B` accumulators stay in registers across all the columns.
+#[inline(always)]
+fn mat_vec_blocked(phi: &[f64], rows: usize, x: &[f64], out: &mut [f64]) -> (f64, f64) {
+    let n = out.len();
+    debug_assert!(rows >= n + 2 && rows.is_multiple_of(ROW_PAD) && phi.len() >= rows * x.len());
+    let phi = &phi[..rows * x.len()];
+    let mut outputs = (0.0, 0.0);
+    let mut put = |i0: usize, acc: &[f64]| {
+        for (r, &a) in acc.iter().enumerate() {
+            let i = i0 + r;
+            if i < n {
+                out[i] = a;
+            } else if i == n {
+                outputs.0 = a;
+            } else if i == n + 1 {
+                outputs.1 = a;
+            }
+        }
+    };
+    let mut i0 = 0;
+    while i0 + 16 <= rows {
+        put(i0, &row_block::<16>(phi, rows, i0, x));
+        i0 += 16;
+    }
+    if i0 < rows {
+        put(i0, &row_block::<ROW_PAD>(phi, rows, i0, x));
+    }
+    outputs
+}
+
+/// Rows `i0..i0 + B` of `Φ x` (`phi` column-major with `rows` entries per column).
+#[inline(always)]
+fn row_block<const B: usize>(phi: &[f64], rows: usize, i0: usize, x: &[f64]) -> [f64; B] {
+    let mut acc = [0.0; B];
+    for (col, &xj) in phi.chunks_exact(rows).zip(x) {
+        let c: &[f64; B] = col[i0..i0 + B].try_into().unwrap();
+        for r in 0..B {
+            acc[r] += c[r] * xj;
+        }
+    }
+    acc
+}
+
 /// `out = f + g u`, and whether every entry of `out` is finite (four sums of `0·outᵢ`).
+#[inline(always)]
 fn axpy_any(g: &[f64], f: &[f64], u: f64, out: &mut [f64]) -> bool {
     let mut zero = [0.0; 4];
     for (i, ((o, &fi), &gi)) in out.iter_mut().zip(f).zip(g).enumerate() {
@@ -397,10 +481,58 @@ mod tests {
     }
 
     #[test]
+    fn blocked_and_unrolled_products_equal_the_plain_column_loop_bit_for_bit() {
+        // Reference: `mat_vec_any`, the plain column-by-column loop every size used beyond 20
+        // states before the blocked kernel (and the order the unrolled kernels sum in). Every
+        // size from 1 to 90 states, entries of mixed signs and magnitudes (so a reordered sum
+        // would show in the last bits).
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
+            (u - 0.5) * 10f64.powi((seed % 7) as i32 - 3)
+        };
+        for n in 1..=90 {
+            let plain_rows = n + 2;
+            let phi: Vec<f64> = (0..plain_rows * n).map(|_| next()).collect();
+            let x: Vec<f64> = (0..n).map(|_| next()).collect();
+            let mut want = vec![0.0; n];
+            let want_outputs = mat_vec_any(&phi, plain_rows, &x, &mut want);
+            let rows = padded_rows(n);
+            let mut padded = Vec::new();
+            for col in phi.chunks_exact(plain_rows) {
+                padded.extend_from_slice(col);
+                padded.resize(padded.len() + rows - plain_rows, 0.0);
+            }
+            let mut got = vec![0.0; n];
+            let got_outputs = if unrolled(n) {
+                macro_rules! sized {
+                    ($($m:literal)*) => {
+                        match n {
+                            $($m => mat_vec::<$m, { $m + 2 }>(&padded, &x, &mut got),)*
+                            _ => unreachable!(),
+                        }
+                    };
+                }
+                sized!(2 4 6 8 10 12 14 16 18 20)
+            } else {
+                assert!(rows.is_multiple_of(ROW_PAD));
+                mat_vec_blocked(&padded, rows, &x, &mut got)
+            };
+            let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&want), "{n} states");
+            assert_eq!(got_outputs.0.to_bits(), want_outputs.0.to_bits(), "{n}");
+            assert_eq!(got_outputs.1.to_bits(), want_outputs.1.to_bits(), "{n}");
+        }
+    }
+
+    #[test]
     fn free_response_outputs_and_sensitivities_equal_the_output_rows() {
         // c·(Φ x) by the appended rows, and c·Γ, against the dot products of the states; for a
-        // size with an unrolled product and one without.
-        for dofs in [1, 11] {
+        // size with an unrolled product and sizes without (blocked, padded rows).
+        for dofs in [1, 11, 40] {
             let n = 2 * dofs;
             let ss = StateSpace {
                 a: Mat::from_fn(n, n, |i, j| match (i < dofs, j < dofs) {
