@@ -45,7 +45,7 @@ use super::cylinder::{self, Valve};
 use super::friction::FrictionModel;
 use super::params::{PneumaticOptions, PneumaticParams};
 use super::pwm::PwmCommand;
-use super::segment::{C0, FILL0, G0, GB, MINT, N, OUT0, Segment};
+use super::segment::{C0, FILL0, G0, GB, GasTangent, MINT, N, OUT0, Segment, TANGENT_INPUTS};
 use crate::model::spec::ActuatorSpec;
 
 /// The gas state of the actuator (copyable; the time is the caller's).
@@ -689,6 +689,147 @@ impl PneumaticActuator {
             substeps,
             switches,
         })
+    }
+
+    /// Whether [`Self::step_in_window_with_tangent`] applies: the paper's set-up (isothermal
+    /// gas, infinite supply, no leak, no friction in the hinge moment).
+    pub fn has_tangent(&self) -> bool {
+        self.constants.isothermal && self.constants.plain
+    }
+
+    /// [`Self::step_in_window`] (the same integration, bit for bit: the same primal operations
+    /// in the same order) with the derivatives of the end gas masses and of the step-mean
+    /// moment with respect to the start gas masses and the Hermite path's `θ₀, θ'₀, θ₁, θ'₁`:
+    /// rows `G₀, G₁, M̄`, columns `G₀, G₁, θ₀, θ'₀, θ₁, θ'₁`. The chain rule through each RK4
+    /// stage (the tangent, or variational, equations of the gas ODE integrated by the same
+    /// RK4), with the orifice law's exact slopes; the switch instants are fixed by the PWM
+    /// clock, so the valves' discontinuities add no saltation term. Only for the paper's set-up
+    /// ([`Self::has_tangent`]); `motion` must be [`Motion::Hermite`].
+    pub fn step_in_window_with_tangent(
+        &self,
+        state: &mut ActuatorState,
+        t0_s: f64,
+        dt_s: f64,
+        motion: &Motion,
+        window: &SwitchWindow,
+    ) -> Result<(GasStep, [[f64; TANGENT_INPUTS]; 3]), PneumaticError> {
+        if !(dt_s > 0.0 && dt_s.is_finite() && t0_s.is_finite()) {
+            return Err(PneumaticError::InvalidStep { dt_s });
+        }
+        if !self.has_tangent() {
+            return Err(PneumaticError::invalid(
+                "tangent",
+                self.params.polytropic_exponent,
+                "the paper's set-up: isothermal gas, infinite supply, no leak or friction moment",
+            ));
+        }
+        debug_assert!(matches!(motion, Motion::Hermite { .. }));
+        debug_assert_eq!(window.next_switch_s, self.next_switch_time_s(t0_s));
+        let v_min = self.smallest_volumes(motion, dt_s)?;
+        let mut y = [0.0; N];
+        y[G0..G0 + 2].copy_from_slice(&state.gas_mass_kg);
+        y[C0..C0 + 2].copy_from_slice(&state.polytropic_constant);
+        y[FILL0..FILL0 + 2].copy_from_slice(&state.filled_kg);
+        y[OUT0..OUT0 + 2].copy_from_slice(&state.vented_kg);
+        y[GB] = state.supply_gas_mass_kg;
+        let mut tan: GasTangent = [[0.0; TANGENT_INPUTS]; 3];
+        tan[0][0] = 1.0;
+        tan[1][1] = 1.0;
+
+        let t_end = t0_s + dt_s;
+        let mut t = t0_s;
+        let (mut substeps, mut switches) = (0usize, 0usize);
+        let mut sw = window.next_switch_s;
+        let mut known_valves = Some(window.valves);
+        while t < t_end {
+            if t > t0_s {
+                sw = self.command.next_switch_time_s(t);
+            }
+            let seg_end = if sw < t_end { sw } else { t_end };
+            if sw < t_end {
+                switches += 1;
+            }
+            let valves = match known_valves.take() {
+                Some(v) => v,
+                None => self.valves(0.5 * (t + seg_end)),
+            };
+            // The sub-step count is piecewise constant in the state (zero derivative).
+            let lambda = self.jacobian_bound(&y, valves, v_min);
+            let len = seg_end - t;
+            let ratio = len * lambda / self.params.substep_courant;
+            let n = if ratio <= 1.0 {
+                1
+            } else {
+                let mut n = ratio as usize;
+                if (n as f64) < ratio {
+                    n += 1;
+                }
+                n.max(1)
+            };
+            if n > MAX_SUBSTEPS {
+                return Err(PneumaticError::TooManySubsteps {
+                    dt_s,
+                    max: MAX_SUBSTEPS,
+                });
+            }
+            let h = if n == 1 { len } else { len / n as f64 };
+            Segment::new(self, motion, dt_s, valves, &y).integrate_tangent_plain(
+                &mut y,
+                &mut tan,
+                (t, t0_s),
+                h,
+                n,
+                dt_s,
+            )?;
+            substeps += n;
+            t = seg_end;
+        }
+
+        state.gas_mass_kg.copy_from_slice(&y[G0..G0 + 2]);
+        state.polytropic_constant.copy_from_slice(&y[C0..C0 + 2]);
+        state.filled_kg.copy_from_slice(&y[FILL0..FILL0 + 2]);
+        state.vented_kg.copy_from_slice(&y[OUT0..OUT0 + 2]);
+        state.supply_gas_mass_kg = y[GB];
+        for v in &mut tan[2] {
+            *v /= dt_s;
+        }
+        Ok((
+            GasStep {
+                hinge_moment_mean_nm: y[MINT] / dt_s,
+                substeps,
+                switches,
+            },
+            tan,
+        ))
+    }
+
+    /// The pressure moment [`Self::pressure_moment_nm`] and its derivatives with respect to
+    /// the two gas masses and the pitch, `(M, [∂M/∂G₀, ∂M/∂G₁, ∂M/∂θ])` (isothermal gas:
+    /// `P = c G/V`).
+    pub fn pressure_moment_gradient(
+        &self,
+        state: &ActuatorState,
+        pitch_rad: f64,
+    ) -> Result<(f64, [f64; 3]), PneumaticError> {
+        let p = &self.params;
+        let m = self.pressure_moment_nm(state, pitch_rad)?;
+        let ad = p.piston_area_m2 * p.arm_m;
+        let mut grad = [0.0; 3];
+        for i in 0..2 {
+            let v = cylinder::volume_m3(p, i, pitch_rad)?;
+            let side = if i == 0 { ad } else { -ad };
+            let pi = cylinder::pressure_pa(
+                p.polytropic_exponent,
+                state.gas_mass_kg[i],
+                state.polytropic_constant[i],
+                v,
+            );
+            // ∂P/∂G = n P/G, ∂P/∂V = −n P/V.
+            let n = p.polytropic_exponent;
+            grad[i] = side * n * pi / state.gas_mass_kg[i];
+            grad[2] += side * (-n * pi / v) * self.constants.volume_slope[i];
+        }
+        Ok((m, grad))
     }
 
     /// Each cylinder's smallest volume at the step's start, middle and end pitch, or the

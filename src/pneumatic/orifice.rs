@@ -146,6 +146,20 @@ impl Piecewise {
         let p67 = a[6] + a[7] * t;
         (p01 + p23 * t2) + (p45 + p67 * t2) * t4
     }
+
+    /// The derivative in `x` of [`Self::eval`] (of the same polynomial piece).
+    #[inline(always)]
+    fn slope(&self, x: f64) -> f64 {
+        let u = (x - self.x0) * self.scale;
+        let j = ((0.5 * u) as usize).min(PIECES - 1);
+        let t = u - (2 * j + 1) as f64;
+        let a = &self.coefficients[j];
+        let mut d = 0.0;
+        for k in (1..=DEGREE).rev() {
+            d = d * t + k as f64 * a[k];
+        }
+        d * self.scale
+    }
 }
 
 impl OrificeLaw {
@@ -291,6 +305,43 @@ impl OrificeLaw {
             q
         } else {
             (q - 1.0).sqrt() * self.subsonic_upstream.eval(q)
+        }
+    }
+
+    /// `df/dr` of [`Self::flow_function`] as evaluated (the derivative of its piece: `−S` on the
+    /// laminar segment, 0 where choked or clamped, the tabulated branch's otherwise), for the
+    /// tangent equations of the gas ODE.
+    #[inline(always)]
+    pub fn flow_function_slope(&self, pressure_ratio: f64) -> f64 {
+        let r = pressure_ratio;
+        if !(0.0..=1.0).contains(&r) {
+            0.0
+        } else if r >= 1.0 - self.laminar_band {
+            -self.laminar_slope
+        } else if r <= self.critical_ratio {
+            0.0
+        } else {
+            // f = √(1 − r) g(r).
+            let w = (1.0 - r).sqrt();
+            -0.5 * self.subsonic.eval(r) / w + w * self.subsonic.slope(r)
+        }
+    }
+
+    /// `dF/dq` of [`Self::upstream_flow_function`] as evaluated (`S` laminar, 1 choked, 0 where
+    /// clamped, the tabulated branch's otherwise).
+    #[inline(always)]
+    pub fn upstream_flow_function_slope(&self, upstream_ratio: f64) -> f64 {
+        let q = upstream_ratio;
+        if q < 1.0 {
+            0.0
+        } else if q <= self.laminar_upstream_ratio {
+            self.laminar_slope
+        } else if q >= self.critical_upstream_ratio {
+            1.0
+        } else {
+            // F = √(q − 1) h(q).
+            let w = (q - 1.0).sqrt();
+            0.5 * self.subsonic_upstream.eval(q) / w + w * self.subsonic_upstream.slope(q)
         }
     }
 
@@ -477,6 +528,57 @@ mod tests {
             let r = i as f64 / 10_000.0;
             let fd = (l.flow_function(r) - l.flow_function(r + 1e-4)) / 1e-4;
             assert!(fd <= s * (1.0 + 1e-9), "slope {fd} > bound {s} at r = {r}");
+        }
+    }
+
+    #[test]
+    fn flow_function_slopes_equal_central_differences_of_the_law() {
+        // Reference: the central difference (f(r + h) − f(r − h))/(2h) of the law's own values
+        // (truncation ~h² f‴, round-off ~1e-16/h: ~1e-10 at h = 1e-6 where the law is smooth),
+        // on every branch and for two laminar bands; not across a branch end or a Chebyshev
+        // piece end, where the slope jumps.
+        for eps in [0.005, 0.1] {
+            let law = OrificeLaw::new(R_N2, K, eps).expect("valid");
+            let h = 1e-6;
+            let (r_cr, r_lam) = (law.critical_ratio(), 1.0 - eps);
+            let (q_lam, q_cr) = (1.0 / r_lam, 1.0 / r_cr);
+            let near_end = |x: f64, a: f64, b: f64| {
+                let piece = (x - a) / (b - a) * 16.0;
+                (x - a).abs() < 1e-4 || (x - b).abs() < 1e-4 || (piece - piece.round()).abs() < 1e-3
+            };
+            let mut checked = 0;
+            for i in 1..400 {
+                let r = i as f64 / 400.0;
+                if near_end(r, r_cr, r_lam) {
+                    continue;
+                }
+                let fd = (law.flow_function(r + h) - law.flow_function(r - h)) / (2.0 * h);
+                let got = law.flow_function_slope(r);
+                assert!(
+                    (got - fd).abs() <= 1e-7 * (1.0 + fd.abs()),
+                    "{eps} r {r}: {got} {fd}"
+                );
+                let q = 1.0 / r;
+                if near_end(q, q_lam, q_cr) {
+                    continue;
+                }
+                let hq = h * q;
+                let fdq = (law.upstream_flow_function(q + hq) - law.upstream_flow_function(q - hq))
+                    / (2.0 * hq);
+                let got_q = law.upstream_flow_function_slope(q);
+                assert!(
+                    (got_q - fdq).abs() <= 1e-7 * (1.0 + fdq.abs()),
+                    "{eps} q {q}: {got_q} {fdq}"
+                );
+                checked += 1;
+            }
+            assert!(checked > 300, "{checked}");
+            assert_eq!(law.flow_function_slope(0.1), 0.0);
+            assert_eq!(
+                law.flow_function_slope(1.0 - 0.5 * eps),
+                -law.max_flow_function_slope()
+            );
+            assert_eq!(law.upstream_flow_function_slope(10.0), 1.0);
         }
     }
 

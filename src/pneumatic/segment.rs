@@ -345,6 +345,205 @@ impl<'a> Segment<'a> {
     }
 }
 
+/// Tangent inputs of a gas step: the two gas masses, then the Hermite path's `θ₀, θ'₀, θ₁, θ'₁`.
+pub(super) const TANGENT_INPUTS: usize = 6;
+
+/// The tangent of `(G₀, G₁, ∫M dt)` with respect to the [`TANGENT_INPUTS`].
+pub(super) type GasTangent = [[f64; TANGENT_INPUTS]; 3];
+
+impl Segment<'_> {
+    /// `∂θ(u)/∂(θ₀, θ'₀, θ₁, θ'₁)` of the Hermite path over the step `dt` (the Hermite basis;
+    /// the path of a [`Motion::Linear`] is not used by the tangent).
+    #[inline(always)]
+    fn path_basis(u: f64, dt: f64) -> [f64; 4] {
+        let s = u / dt;
+        let (s2, s3) = (s * s, s * s * s);
+        [
+            2.0 * s3 - 3.0 * s2 + 1.0,
+            dt * (s3 - 2.0 * s2 + s),
+            -2.0 * s3 + 3.0 * s2,
+            dt * (s3 - s2),
+        ]
+    }
+
+    /// The Jacobian of [`Self::rhs`] of the paper's set-up (`ISO && PLAIN`) in `(G₀, G₁)` and
+    /// in the stage pitch: rows `Ġ₀, Ġ₁, M`; per row the two mass derivatives (each flow depends
+    /// on its own cylinder only) and the pitch derivative. Mirrors the branches of `rhs`.
+    #[inline(always)]
+    fn rhs_jacobian_plain(&self, y: &[f64; DYN], s: &Stage) -> [[f64; 3]; 3] {
+        let p = self.p;
+        let law = self.law;
+        let ps = p.supply_pressure_pa;
+        let inv_ps = self.inv_supply_pressure;
+        let its = self.inv_sqrt_ts;
+        let ad = self.area_arm;
+        let mut jac = [[0.0; 3]; 3];
+        for (i, cyl) in self.cylinders.iter().enumerate() {
+            let g = y[G0 + i];
+            let c = y[C0 + i];
+            let rho = g * s.inv_v[i];
+            let pi = c * rho;
+            // ∂P/∂G = c/V, ∂P/∂θ = −P (dV/dθ)/V.
+            let dp_dg = c * s.inv_v[i];
+            let dp_dth = -pi * s.inv_v[i] * cyl.volume_slope;
+            let q = pi * self.inv_atmospheric_pressure;
+            // ∂(net inflow)/∂P.
+            let dflow = match cyl.valve {
+                Valve::Fill => {
+                    let ratio = pi * inv_ps;
+                    let (m, dm) = if ps >= pi {
+                        (
+                            cyl.valve_factor * ps * its * law.flow_function(ratio),
+                            cyl.valve_factor * its * law.flow_function_slope(ratio),
+                        )
+                    } else {
+                        (
+                            -(cyl.valve_factor
+                                * ps
+                                * cyl.inv_sqrt_t
+                                * law.upstream_flow_function(ratio)),
+                            -(cyl.valve_factor
+                                * cyl.inv_sqrt_t
+                                * law.upstream_flow_function_slope(ratio)),
+                        )
+                    };
+                    if p.supply_backflow || m > 0.0 {
+                        dm
+                    } else {
+                        0.0
+                    }
+                }
+                Valve::Vent => {
+                    // −∂(vent)/∂P.
+                    if q >= 1.0 {
+                        -(cyl.valve_factor * cyl.inv_sqrt_t * law.upstream_flow_function_slope(q))
+                    } else {
+                        cyl.valve_factor * its * law.flow_function_slope(q)
+                    }
+                }
+            };
+            jac[i][i] = dflow * dp_dg;
+            jac[i][2] = dflow * dp_dth;
+            let side = if i == 0 { ad } else { -ad };
+            jac[2][i] = side * dp_dg;
+            jac[2][2] += side * dp_dth;
+        }
+        jac
+    }
+
+    /// [`Self::integrate_as`]`::<true, true>` (the paper's set-up) with the tangent `tan` of
+    /// `(G₀, G₁, ∫M dt)` carried along: the same primal operations in the same order (so `y`
+    /// ends bit for bit as there), and the RK4 stages' derivatives by the chain rule through
+    /// the stage states and the stage pitch (`dt` the whole step, for the path basis).
+    #[inline(always)]
+    pub(super) fn integrate_tangent_plain(
+        &self,
+        y: &mut [f64; N],
+        tan: &mut GasTangent,
+        (t, t0): (f64, f64),
+        h: f64,
+        n: usize,
+        dt: f64,
+    ) -> Result<(), PneumaticError> {
+        debug_assert!(self.isothermal && self.plain);
+        let u = |j: usize| t + j as f64 * h - t0;
+        for j in 0..n {
+            self.rk4_tangent_plain(y, tan, u(j), h, dt)?;
+        }
+        Ok(())
+    }
+
+    /// One RK4 sub-step of [`Self::rk4`]`::<true, true>` with its tangent.
+    #[inline(always)]
+    fn rk4_tangent_plain(
+        &self,
+        y: &mut [f64; N],
+        tan: &mut GasTangent,
+        u: f64,
+        h: f64,
+        dt: f64,
+    ) -> Result<(), PneumaticError> {
+        const M: usize = TANGENT_INPUTS;
+        let stage_state = |s: f64, k: &[f64; N]| {
+            let mut o = [0.0; DYN];
+            for j in 0..DYN {
+                o[j] = if j != G0 && j != G0 + 1 {
+                    y[j]
+                } else {
+                    y[j] + s * k[j]
+                };
+            }
+            o
+        };
+        let s1 = self.stage(u);
+        let s2 = self.stage(u + 0.5 * h);
+        let s4 = self.stage(u + h);
+        // ∂θ/∂inputs at the three stage times (zero in the two mass inputs).
+        let dth = |uu: f64| {
+            let b = Self::path_basis(uu, dt);
+            [0.0, 0.0, b[0], b[1], b[2], b[3]]
+        };
+        let (dth1, dth2, dth4) = (dth(u), dth(u + 0.5 * h), dth(u + h));
+        // The stage derivative's tangent from the stage state's (rows G₀, G₁) and pitch's.
+        let dk = |jac: [[f64; 3]; 3], dy: &[[f64; M]; 2], dth: &[f64; M]| {
+            let mut o = [[0.0; M]; 3];
+            for (r, row) in o.iter_mut().enumerate() {
+                for (c, v) in row.iter_mut().enumerate() {
+                    *v = jac[r][0] * dy[0][c] + jac[r][1] * dy[1][c] + jac[r][2] * dth[c];
+                }
+            }
+            o
+        };
+        let stage_tangent = |s: f64, d: &[[f64; M]; 3]| {
+            let mut o = [[0.0; M]; 2];
+            for r in 0..2 {
+                for c in 0..M {
+                    o[r][c] = tan[r][c] + s * d[r][c];
+                }
+            }
+            o
+        };
+        let mut y0 = [0.0; DYN];
+        y0.copy_from_slice(&y[..DYN]);
+        let t0 = [tan[0], tan[1]];
+        let k1 = self.rhs::<true, true>(&y0, &s1)?;
+        let d1 = dk(self.rhs_jacobian_plain(&y0, &s1), &t0, &dth1);
+        let y2 = stage_state(0.5 * h, &k1);
+        let k2 = self.rhs::<true, true>(&y2, &s2)?;
+        let d2 = dk(
+            self.rhs_jacobian_plain(&y2, &s2),
+            &stage_tangent(0.5 * h, &d1),
+            &dth2,
+        );
+        let y3 = stage_state(0.5 * h, &k2);
+        let k3 = self.rhs::<true, true>(&y3, &s2)?;
+        let d3 = dk(
+            self.rhs_jacobian_plain(&y3, &s2),
+            &stage_tangent(0.5 * h, &d2),
+            &dth2,
+        );
+        let y4 = stage_state(h, &k3);
+        let k4 = self.rhs::<true, true>(&y4, &s4)?;
+        let d4 = dk(
+            self.rhs_jacobian_plain(&y4, &s4),
+            &stage_tangent(h, &d3),
+            &dth4,
+        );
+        for j in 0..N {
+            if (C0..C0 + 2).contains(&j) || j == GB {
+                continue;
+            }
+            y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
+        for (r, row) in tan.iter_mut().enumerate() {
+            for (c, v) in row.iter_mut().enumerate() {
+                *v += h / 6.0 * (d1[r][c] + 2.0 * d2[r][c] + 2.0 * d3[r][c] + d4[r][c]);
+            }
+        }
+        Ok(())
+    }
+}
+
 #[cold]
 fn unphysical_mass(g: f64) -> PneumaticError {
     PneumaticError::UnphysicalState {
