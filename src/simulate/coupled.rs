@@ -44,6 +44,9 @@
 
 use serde::Serialize;
 
+mod tangent;
+pub use tangent::TangentRun;
+
 use super::SimulationError;
 use super::classify::{ClassifierOptions, Guard, GuardStop, classify};
 use super::history::TimeHistory;

@@ -27,7 +27,9 @@
 //!   (meaningful when the true frequency lies below `f_p/2`; `None` for a real positive
 //!   multiplier, which has no oscillation).
 //! * [`find_periodic_orbit`] / [`find_periodic_orbit_par`]: the fixed point `x*` by plain
-//!   iteration, Newton shooting, or both ([`ShootingMethod`]).
+//!   iteration, Newton shooting, or both ([`ShootingMethod`]);
+//!   [`find_periodic_orbit_with_jacobian`] when the map comes with its exact Jacobian (the
+//!   tangent equations integrated with the state), which then replaces the differences.
 //!
 //! The system is non-autonomous (the PWM clock), so there is no trivial multiplier at `+1`
 //! along the flow, unlike the periodic orbit of an autonomous system.
@@ -163,6 +165,53 @@ trait Oracle {
         context: &dyn Fn() -> String,
     ) -> Result<(), FloquetError>;
     fn jacobian(&mut self, x: &[f64], h: &[f64]) -> Result<Mat<f64>, FloquetError>;
+    /// Map evaluations one Jacobian counts as (`2m` central differences by default).
+    fn jacobian_evaluations(&self, m: usize) -> usize {
+        2 * m
+    }
+}
+
+/// A map with its exact Jacobian (e.g. from the tangent equations integrated with the state).
+struct Exact<'a, F, J>(&'a mut F, &'a mut J);
+
+impl<F, J, E> Oracle for Exact<'_, F, J>
+where
+    F: FnMut(&[f64], &mut [f64]) -> Result<(), E>,
+    J: FnMut(&[f64]) -> Result<Mat<f64>, E>,
+    E: Into<MapError>,
+{
+    fn eval(
+        &mut self,
+        x: &[f64],
+        out: &mut [f64],
+        context: &dyn Fn() -> String,
+    ) -> Result<(), FloquetError> {
+        call(self.0, x, out, context)
+    }
+
+    fn jacobian(&mut self, x: &[f64], _h: &[f64]) -> Result<Mat<f64>, FloquetError> {
+        let m = (self.1)(x).map_err(|e| FloquetError::Map {
+            context: "the exact Jacobian".to_string(),
+            source: e.into(),
+        })?;
+        if m.nrows() != x.len() || m.ncols() != x.len() {
+            return Err(FloquetError::DimensionMismatch {
+                what: "exact Jacobian",
+                expected: x.len(),
+                got: if m.nrows() != x.len() {
+                    m.nrows()
+                } else {
+                    m.ncols()
+                },
+            });
+        }
+        check_matrix(m.as_ref())?;
+        Ok(m)
+    }
+
+    fn jacobian_evaluations(&self, _m: usize) -> usize {
+        1
+    }
 }
 
 struct Serial<'a, F>(&'a mut F);
@@ -652,7 +701,7 @@ impl Shooter<'_> {
                 return Ok(Outcome::Converged);
             }
             let jac = self.oracle.jacobian(&x, &self.h)?;
-            self.evaluations += 2 * m;
+            self.evaluations += self.oracle.jacobian_evaluations(m);
             // (M − I) dx = −(F(x) − x)
             let a = Mat::from_fn(m, m, |i, j| jac[(i, j)] - if i == j { 1.0 } else { 0.0 });
             let rhs = Mat::from_fn(m, 1, |i, _| x[i] - fx[i]);
@@ -779,6 +828,25 @@ where
     E: Into<MapError>,
 {
     shoot(&mut Serial(&mut map), x0, scales, opts)
+}
+
+/// [`find_periodic_orbit`] with the Newton Jacobian given exactly: `jacobian(x)` returns
+/// `∂F/∂x` at `x` (counted as one map evaluation in [`PeriodicOrbit::map_evaluations`]), e.g.
+/// from the tangent equations integrated along one period; no finite-difference step is taken
+/// (`opts.rel_step` is unused, the scales still set the convergence norm).
+pub fn find_periodic_orbit_with_jacobian<F, J, E>(
+    mut map: F,
+    mut jacobian: J,
+    x0: &[f64],
+    scales: &[f64],
+    opts: &ShootingOptions,
+) -> Result<PeriodicOrbit, FloquetError>
+where
+    F: FnMut(&[f64], &mut [f64]) -> Result<(), E>,
+    J: FnMut(&[f64]) -> Result<Mat<f64>, E>,
+    E: Into<MapError>,
+{
+    shoot(&mut Exact(&mut map, &mut jacobian), x0, scales, opts)
 }
 
 /// [`find_periodic_orbit`] with the Newton Jacobian columns evaluated in parallel (rayon).

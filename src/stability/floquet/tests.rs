@@ -408,6 +408,43 @@ fn shooting_finds_stable_and_unstable_fixed_points() {
     }
 }
 
+/// Newton with the exact Jacobian: the saddle of the classical Hénon map (a = 1.4, b = 0.3,
+/// closed-form fixed point and Jacobian `[[−2a x, 1], [b, 0]]`) found to round-off, each
+/// Jacobian counted as one evaluation; a Jacobian of the wrong size is an error.
+#[test]
+fn shooting_with_the_exact_jacobian_finds_the_henon_saddle() {
+    let (a, b) = (1.4, 0.3);
+    let (f, xs, _) = henon(a, b);
+    let jac = |p: &[f64]| -> Result<Mat<f64>, String> {
+        Ok(Mat::from_fn(2, 2, |i, j| match (i, j) {
+            (0, 0) => -2.0 * a * p[0],
+            (0, 1) => 1.0,
+            (1, 0) => b,
+            _ => 0.0,
+        }))
+    };
+    let start = [xs[0] + 0.05, xs[1] + 0.05];
+    let opts = ShootingOptions {
+        method: ShootingMethod::Newton,
+        tol: 1e-12,
+        ..Default::default()
+    };
+    let orbit = find_periodic_orbit_with_jacobian(&f, jac, &start, &[1.0, 1.0], &opts).unwrap();
+    let err = (orbit.x[0] - xs[0]).abs().max((orbit.x[1] - xs[1]).abs());
+    assert!(err < 1e-12, "{err:e}");
+    assert_eq!(orbit.converged_by, ShootingMethod::Newton);
+    // Per Newton step one Jacobian and at least one trial point, plus the initial point.
+    assert!(orbit.map_evaluations <= 1 + orbit.newton_steps * 13);
+    assert!(orbit.map_evaluations > 2 * orbit.newton_steps);
+    let fd = find_periodic_orbit(&f, &start, &[1.0, 1.0], &opts).unwrap();
+    assert!(fd.map_evaluations >= orbit.map_evaluations + 2 * fd.newton_steps);
+    let wrong = |_: &[f64]| -> Result<Mat<f64>, String> { Ok(Mat::zeros(3, 2)) };
+    assert!(matches!(
+        find_periodic_orbit_with_jacobian(&f, wrong, &start, &[1.0, 1.0], &opts),
+        Err(FloquetError::DimensionMismatch { .. })
+    ));
+}
+
 /// Newton shooting on a forced, damped Duffing oscillator's period map (no closed form): the
 /// orbit found is a fixed point to the tolerance and its multipliers obey Abel–Liouville
 /// (`μ₁μ₂ = e^{−cT}`), with very different state scales.

@@ -1,0 +1,264 @@
+//! The coupled simulation with its tangent (variational) equations: one run gives the end
+//! state and its exact derivative with respect to the start state — over one PWM cycle, the
+//! monodromy matrix of the Floquet analysis and the Jacobian of its Newton shooting.
+//!
+//! The state is `z = {ξ, ξ', G₀, G₁}` (the structural state and both gas masses; the
+//! isothermal gas's `c = R T` is fixed). Per piece `[t, t + τ]` of [`CoupledSimulation::run`]
+//! the scheme is differentiated as it is computed:
+//!
+//! * the structure is linear: `δx⁺ = Φ(τ) δx + Γ(τ) δM̄`, with the pitch and rate rows of
+//!   `[Φ; c Φ]` giving `δθ_free, δθ'_free`;
+//! * each corrector pass's end pitch and rate are `θ_free + (c_θ Γ) M`, so their tangents are
+//!   `δθ_free + (c_θ Γ) δM` (the moment of the previous pass, or the previous piece's for the
+//!   predictor);
+//! * the gas step returns the derivatives of its end masses and step-mean moment with respect
+//!   to its start masses and the Hermite path's four end values
+//!   ([`crate::pneumatic::PneumaticActuator::step_in_window_with_tangent`], the chain rule
+//!   through its RK4 stages with the orifice law's exact slopes);
+//! * the first piece's moment guess is the start state's pressure moment, whose gradient in
+//!   the masses and the pitch is closed form.
+//!
+//! **Saltation.** The valves switch at instants fixed by the PWM clock (the DC and the valve
+//! delays), not by the state, so the switch time has zero derivative and the saltation matrix
+//! `I + (f⁺ − f⁻) ∂t_s/∂z` of a switch is the identity: the gas state is continuous across the
+//! switch and only the right-hand side changes, which the pieces cut at the switch already
+//! follow. The other non-smooth points — the orifice law's branch ends (laminar, subsonic,
+//! choked), a check valve's `max(0, ·)`, the change of the gas sub-step count with the pitch —
+//! are crossed on a set of measure zero; there the one-sided derivative of the branch taken is
+//! returned, like the finite differences they replace (which straddle them).
+//!
+//! Only for the paper's set-up (isothermal gas, infinite supply, no leak, no friction), the
+//! case of the Floquet criterion. Cost per piece: the `(n + 2)` columns through the
+//! structural product (the same kernel as the state) and one gas step with its 6-column
+//! tangent, against `2(n + 2)` whole runs for the central differences.
+
+use faer::Mat;
+
+use super::CoupledSimulation;
+use crate::pneumatic::{ActuatorState, Motion, PneumaticError, SwitchWindow};
+use crate::simulate::SimulationError;
+
+/// One run with its tangent.
+#[derive(Debug, Clone)]
+pub struct TangentRun {
+    /// The structural state `{ξ, ξ'}` at the end (bit for bit [`CoupledSimulation::run`]'s).
+    pub final_state: Vec<f64>,
+    /// The gas state at the end (bit for bit `run`'s).
+    pub final_gas: ActuatorState,
+    /// `∂z_end/∂z_start`, `z = {ξ, ξ', G₀, G₁}`, `(n + 2)` square.
+    pub jacobian: Mat<f64>,
+}
+
+/// The tangent columns of the state (column `c` = derivative with respect to `z_start[c]`).
+struct Tangent {
+    m: usize,
+    n2: usize,
+    /// `δx`, `δ(Φ x)` column-major `n2 × m`.
+    dx: Vec<f64>,
+    dfree: Vec<f64>,
+    dgas: [Vec<f64>; 2],
+    dguess: Vec<f64>,
+    /// `δθ, δθ'` of the carried outputs, and of the free response's.
+    dth: Vec<f64>,
+    dom: Vec<f64>,
+    dfp: Vec<f64>,
+    dfr: Vec<f64>,
+    /// Scratch of a pass: the moment's and the masses' new tangents, the end's.
+    dm: Vec<f64>,
+    dm_new: Vec<f64>,
+    dgas_new: [Vec<f64>; 2],
+    dend: [Vec<f64>; 2],
+}
+
+impl CoupledSimulation {
+    /// Whether [`Self::run_with_tangent`] applies (the paper's set-up without friction).
+    pub fn has_tangent(&self) -> bool {
+        self.actuator.has_tangent() && !self.friction_on()
+    }
+
+    /// [`Self::run`] without the history, with the derivative of the end state with respect to
+    /// the start state (module doc). `Ok(None)` when a guard stopped the run (the pitch limit,
+    /// a bottomed piston): no map to differentiate.
+    pub fn run_with_tangent(&mut self) -> Result<Option<TangentRun>, SimulationError> {
+        if !self.has_tangent() {
+            return Err(SimulationError::InvalidOption {
+                name: "tangent",
+                value: f64::NAN,
+                allowed: "the paper's set-up (isothermal gas, infinite supply, no leak, no \
+                          friction)",
+            });
+        }
+        let dt = self.options.time_step_s;
+        let n2 = self.stepper.n_states();
+        let m = n2 + 2;
+        let n_steps = (self.options.duration_s / dt).round().max(1.0) as usize;
+        let eps = 1e-9 * dt;
+        let mut x = self
+            .options
+            .initial_state
+            .clone()
+            .unwrap_or_else(|| vec![0.0; n2]);
+        let th0 = self.stepper.pitch_of(&x);
+        let mut outputs = (th0, self.stepper.rate_of(&x));
+        let mut gas = match self.options.initial_gas {
+            Some(g) => g,
+            None => self.actuator.initial_state(th0)?,
+        };
+        let (mut guess, grad) = self.actuator.pressure_moment_gradient(&gas, th0)?;
+        let col = |row: &dyn Fn(&[f64]) -> f64, c: usize| {
+            let mut e = vec![0.0; n2];
+            if c < n2 {
+                e[c] = 1.0;
+            }
+            row(&e)
+        };
+        let pitch = |e: &[f64]| self.stepper.pitch_of(e);
+        let rate = |e: &[f64]| self.stepper.rate_of(e);
+        let mut tg = Tangent {
+            m,
+            n2,
+            dx: (0..n2 * m)
+                .map(|k| if k % n2 == k / n2 { 1.0 } else { 0.0 })
+                .collect(),
+            dfree: vec![0.0; n2 * m],
+            dgas: [0, 1].map(|i| (0..m).map(|c| f64::from(u8::from(c == n2 + i))).collect()),
+            dguess: vec![0.0; m],
+            dth: (0..m).map(|c| col(&pitch, c)).collect(),
+            dom: (0..m).map(|c| col(&rate, c)).collect(),
+            dfp: vec![0.0; m],
+            dfr: vec![0.0; m],
+            dm: vec![0.0; m],
+            dm_new: vec![0.0; m],
+            dgas_new: [vec![0.0; m], vec![0.0; m]],
+            dend: [vec![0.0; m], vec![0.0; m]],
+        };
+        for c in 0..m {
+            let dg = [tg.dgas[0][c], tg.dgas[1][c]];
+            tg.dguess[c] = grad[0] * dg[0] + grad[1] * dg[1] + grad[2] * tg.dth[c];
+        }
+        let mut free = vec![0.0; n2];
+        let mut next = vec![0.0; n2];
+        let mut window = SwitchWindow {
+            next_switch_s: f64::NEG_INFINITY,
+            valves: self.actuator.valves(0.0),
+        };
+        for k in 0..n_steps {
+            let (t0, t1) = (k as f64 * dt, (k + 1) as f64 * dt);
+            let mut t = t0;
+            let mut finite = true;
+            while t < t1 - eps {
+                if window.next_switch_s <= t {
+                    window = self.actuator.switch_window(t);
+                }
+                let mut sw = window.next_switch_s;
+                while sw <= t + eps {
+                    sw = self.actuator.next_switch_time_s(sw);
+                }
+                let end = if sw < t1 - eps { sw } else { t1 };
+                let tau = end - t;
+                let l = self.stepper.length(tau)?;
+                let st = &self.stepper;
+                // The piece of `run` (no friction), with the tangent alongside.
+                let (free_pitch, free_rate) = st.free_with_outputs(l, &x, &mut free);
+                for c in 0..m {
+                    let r = c * n2..(c + 1) * n2;
+                    (tg.dfp[c], tg.dfr[c]) =
+                        st.free_with_outputs(l, &tg.dx[r.clone()], &mut tg.dfree[r]);
+                }
+                let (sp, s) = (st.pitch_per_moment(l), st.rate_per_moment(l));
+                let end_of = |u: f64| (free_pitch + sp * u, free_rate + s * u);
+                let m_f = 0.0;
+                let mut m_p = guess;
+                tg.dm.copy_from_slice(&tg.dguess);
+                let mut end_pr = end_of(m_p + m_f);
+                let start_gas = gas;
+                let (th_s, om_s) = outputs;
+                for pass in 0..self.options.corrections {
+                    if pass > 0 {
+                        gas = start_gas;
+                    }
+                    for c in 0..m {
+                        tg.dend[0][c] = tg.dfp[c] + sp * tg.dm[c];
+                        tg.dend[1][c] = tg.dfr[c] + s * tg.dm[c];
+                    }
+                    let motion = Motion::Hermite {
+                        pitch_start_rad: th_s,
+                        rate_start_rad_s: om_s,
+                        pitch_end_rad: end_pr.0,
+                        rate_end_rad_s: end_pr.1,
+                    };
+                    let (rep, jac) = match self
+                        .actuator
+                        .step_in_window_with_tangent(&mut gas, t, tau, &motion, &window)
+                    {
+                        Ok(v) => v,
+                        Err(PneumaticError::PistonBottomedOut { .. }) => return Ok(None),
+                        Err(e) => return Err(e.into()),
+                    };
+                    m_p = rep.hinge_moment_mean_nm;
+                    for c in 0..m {
+                        let din = [
+                            tg.dgas[0][c],
+                            tg.dgas[1][c],
+                            tg.dth[c],
+                            tg.dom[c],
+                            tg.dend[0][c],
+                            tg.dend[1][c],
+                        ];
+                        let dot =
+                            |row: &[f64; 6]| row.iter().zip(&din).map(|(a, b)| a * b).sum::<f64>();
+                        tg.dgas_new[0][c] = dot(&jac[0]);
+                        tg.dgas_new[1][c] = dot(&jac[1]);
+                        tg.dm_new[c] = dot(&jac[2]);
+                    }
+                    std::mem::swap(&mut tg.dm, &mut tg.dm_new);
+                    end_pr = end_of(m_p + m_f);
+                }
+                finite = st.add_input_checked(l, &free, m_p + m_f, &mut next);
+                for c in 0..m {
+                    let r = c * n2..(c + 1) * n2;
+                    st.add_input(l, &tg.dfree[r.clone()], tg.dm[c], &mut tg.dx[r]);
+                    tg.dth[c] = tg.dfp[c] + sp * tg.dm[c];
+                    tg.dom[c] = tg.dfr[c] + s * tg.dm[c];
+                }
+                std::mem::swap(&mut tg.dgas, &mut tg.dgas_new);
+                tg.dguess.copy_from_slice(&tg.dm);
+                std::mem::swap(&mut x, &mut next);
+                outputs = end_pr;
+                guess = m_p;
+                t = end;
+            }
+            if !finite {
+                let index = x.iter().position(|v| !v.is_finite()).unwrap_or(0);
+                return Err(SimulationError::NumericalFailure {
+                    time_s: t1,
+                    index,
+                    n_states: n2,
+                    value: x[index],
+                });
+            }
+            if outputs.0.abs() > self.options.pitch_limit_rad {
+                return Ok(None);
+            }
+            // `run` records the step's pressures, which checks the volumes at the end pitch.
+            match self.actuator.pressures_pa(&gas, outputs.0) {
+                Ok(_) => {}
+                Err(PneumaticError::PistonBottomedOut { .. }) => return Ok(None),
+                Err(e) => return Err(e.into()),
+            }
+        }
+        let jacobian = Mat::from_fn(m, m, |i, c| {
+            if i < n2 {
+                tg.dx[c * tg.n2 + i]
+            } else {
+                tg.dgas[i - n2][c]
+            }
+        });
+        debug_assert_eq!(tg.m, m);
+        Ok(Some(TangentRun {
+            final_state: x,
+            final_gas: gas,
+            jacobian,
+        }))
+    }
+}
