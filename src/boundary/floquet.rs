@@ -3,8 +3,10 @@
 //! state `{ξ, ξ'}` and the gas masses of both cylinders — is mapped by the exact coupled
 //! simulation of one cycle, `z_{k+1} = F(z_k)`. The steady saw tooth is a fixed point
 //! `z* = F(z*)`, found by Newton shooting from the state after the model's run (so weakly
-//! stable and unstable orbits are found too); the monodromy `M = ∂F/∂z` at `z*` by central
-//! differences gives the Floquet multipliers. The orbit is stable while the largest `|μ| < 1`;
+//! stable and unstable orbits are found too); the monodromy `M = ∂F/∂z` at `z*` — by default
+//! from the tangent equations integrated with the state over one cycle (exact for the discrete
+//! map, also Newton's Jacobian; [`MonodromyMethod`]), or by central differences — gives the
+//! Floquet multipliers. The orbit is stable while the largest `|μ| < 1`;
 //! the boundary is where it crosses 1, bracketed from below and bisected, and the way the
 //! dominant multiplier leaves — through +1, −1 (period doubling, a parametric instability no
 //! equivalent spring can show) or as a complex pair (flutter riding on the saw tooth) — is
@@ -14,6 +16,9 @@
 //! periodic orbit), and the polytropic gas adds its `P/ρⁿ` states — the first two are refused
 //! with a clear error; the gas of the paper (isothermal, infinite supply) is the default.
 
+use std::cell::Cell;
+
+use faer::Mat;
 use serde::Serialize;
 
 use super::bisect::{Sample, bracket_and_bisect};
@@ -22,8 +27,8 @@ use crate::pneumatic::ActuatorState;
 use crate::simulate::classify::sample_at;
 use crate::simulate::{DutyCommand, Response, SimulationError, SimulationOptions, setup};
 use crate::stability::floquet::{
-    Departure, FloquetError, Multiplier, ShootingOptions, find_periodic_orbit, floquet_report,
-    monodromy,
+    Departure, FloquetError, Multiplier, ShootingOptions, find_periodic_orbit,
+    find_periodic_orbit_with_jacobian, floquet_report, monodromy,
 };
 use crate::system::AeroelasticSystem;
 
@@ -69,12 +74,27 @@ const SETTLED_GAS: f64 = 1e-4;
 /// The longest warm-up run, simulated seconds (see [`floquet_at`]).
 const WARM_UP_S: f64 = 60.0;
 
+/// How the monodromy matrix (and the Newton shooting's Jacobian) is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MonodromyMethod {
+    /// The tangent equations integrated with the state over the cycle
+    /// ([`crate::simulate::CoupledSimulation::run_with_tangent`]): one pass, exact for the
+    /// discrete map up to round-off. Falls back to the differences where the tangent is not
+    /// implemented (a leaking seal).
+    Tangent,
+    /// Central differences of the one-cycle map (`2(n + 2)` cycles, relative step
+    /// [`FloquetOptions::rel_step`]).
+    FiniteDifference,
+}
+
 /// Settings of the Floquet analysis.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FloquetOptions {
     /// Relative finite-difference step of the monodromy.
     pub rel_step: f64,
     pub shooting: ShootingOptions,
+    pub monodromy: MonodromyMethod,
 }
 
 impl Default for FloquetOptions {
@@ -85,6 +105,7 @@ impl Default for FloquetOptions {
                 tol: 1e-9,
                 ..ShootingOptions::default()
             },
+            monodromy: MonodromyMethod::Tangent,
         }
     }
 }
@@ -229,32 +250,61 @@ pub fn floquet_at(
             v.abs().max(floor).max(f64::MIN_POSITIVE)
         })
         .collect();
-    let mut evaluations = 0usize;
-    let mut left_guard = false;
-    let mut map = |z: &[f64], out: &mut [f64]| -> Result<(), SimulationError> {
-        evaluations += 1;
+    let evaluations = Cell::new(0usize);
+    let left_guard = Cell::new(false);
+    let outside = || {
+        left_guard.set(true);
+        SimulationError::InvalidOption {
+            name: "one-cycle map",
+            value: u,
+            allowed: "a cycle that stays inside the divergence guard",
+        }
+    };
+    let start_gas = |z: &[f64]| {
         let mut gas = template;
         gas.gas_mass_kg = [z[n2], z[n2 + 1]];
-        sim.restart_from(z[..n2].to_vec(), gas, period)?;
+        gas
+    };
+    let mut tangent_sim = sim.clone();
+    let exact = opts.monodromy == MonodromyMethod::Tangent && tangent_sim.has_tangent();
+    let mut map = |z: &[f64], out: &mut [f64]| -> Result<(), SimulationError> {
+        evaluations.set(evaluations.get() + 1);
+        sim.restart_from(z[..n2].to_vec(), start_gas(z), period)?;
         let r = sim.run()?;
         if r.stop.stopped() {
-            left_guard = true;
-            return Err(SimulationError::InvalidOption {
-                name: "one-cycle map",
-                value: u,
-                allowed: "a cycle that stays inside the divergence guard",
-            });
+            return Err(outside());
         }
         out[..n2].copy_from_slice(&r.final_state);
         out[n2..].copy_from_slice(&r.final_gas.gas_mass_kg);
         Ok(())
     };
-    let found = find_periodic_orbit(&mut map, &z0, &scales, &opts.shooting).and_then(|orbit| {
-        Ok((
-            monodromy(&mut map, &orbit.x, &scales, opts.rel_step)?,
-            orbit,
-        ))
-    });
+    // The one-cycle map's exact Jacobian by the tangent equations (one cycle each).
+    let mut jacobian = |z: &[f64]| -> Result<Mat<f64>, SimulationError> {
+        evaluations.set(evaluations.get() + 1);
+        tangent_sim.restart_from(z[..n2].to_vec(), start_gas(z), period)?;
+        match tangent_sim.run_with_tangent()? {
+            Some(t) => Ok(t.jacobian),
+            None => Err(outside()),
+        }
+    };
+    let found = if exact {
+        find_periodic_orbit_with_jacobian(&mut map, &mut jacobian, &z0, &scales, &opts.shooting)
+            .and_then(|orbit| {
+                let m = jacobian(&orbit.x).map_err(|e| FloquetError::Map {
+                    context: "the exact monodromy at the orbit".to_string(),
+                    source: e.into(),
+                })?;
+                Ok((m, orbit))
+            })
+    } else {
+        find_periodic_orbit(&mut map, &z0, &scales, &opts.shooting).and_then(|orbit| {
+            Ok((
+                monodromy(&mut map, &orbit.x, &scales, opts.rel_step)?,
+                orbit,
+            ))
+        })
+    };
+    let (evaluations, left_guard) = (evaluations.get(), left_guard.get());
     let (m, orbit) = match found {
         Ok(v) => v,
         // An iterate that left the divergence guard within one cycle: the orbit may repel, or a

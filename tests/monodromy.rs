@@ -1,0 +1,239 @@
+//! The exact monodromy of issue 18: the tangent (variational) equations integrated with the
+//! state over one PWM cycle, checked against independent references — the finite differences
+//! of the gas step and of the whole one-cycle map, and the primal runs themselves.
+
+use std::path::Path;
+
+use pneuflutter::boundary::floquet::{FloquetOptions, MonodromyMethod, floquet_at};
+use pneuflutter::model::load;
+use pneuflutter::pneumatic::Motion;
+use pneuflutter::simulate::{
+    DutyCommand, SimulationOptions, actuator_for, options_for_model, setup,
+};
+use pneuflutter::stability::floquet::{floquet_report, monodromy};
+use pneuflutter::system::AeroelasticSystem;
+
+fn clamped_fin() -> (AeroelasticSystem, SimulationOptions) {
+    let model = load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/clamped_fin.toml"
+    )))
+    .expect("the shipped example is valid");
+    let sys = AeroelasticSystem::build(&model, Some(0.0)).expect("modes");
+    let options = options_for_model(&model);
+    (sys, options)
+}
+
+#[test]
+fn the_gas_step_tangent_equals_central_differences_of_the_gas_step() {
+    // Reference: central differences of `step_in_window` itself (relative step 1e-6 of each
+    // input's scale: truncation ~1e-12, round-off ~1e-10 of the outputs), in each valve state
+    // of the DC 40 % cycle (filling, venting, the switch at 0.4 T inside the step), at low and
+    // high cylinder pressures (choked, subsonic and laminar flows). The primal of the tangent
+    // step must be `step_in_window`'s bit for bit.
+    let (sys, options) = clamped_fin();
+    let spec = sys.model.actuator.expect("actuator");
+    // The coupled simulation's actuator without friction (the paper's set-up).
+    let act = actuator_for(&spec, options.pneumatic, &DutyCommand::Step(0.4), false).expect("ok");
+    assert!(act.has_tangent());
+    let period = act.params().pwm_period_s();
+    let p_s = act.params().supply_pressure_pa;
+    let mut worst: f64 = 0.0;
+    for &t0 in &[0.1 * period, 0.4 * period - 3e-5, 0.7 * period] {
+        for &(p0, p1) in &[(2e5, 1.5e5), (0.7 * p_s, 3e5), (0.998 * p_s, 1.01e5)] {
+            let dt = 1e-4;
+            let gas0 = act.state_at_pressures([p0, p1], 0.01).expect("state");
+            let window = act.switch_window(t0);
+            let base = [
+                gas0.gas_mass_kg[0],
+                gas0.gas_mass_kg[1],
+                0.01,
+                2.0,
+                0.0103,
+                3.5,
+            ];
+            let run = |v: &[f64; 6]| {
+                let mut g = gas0;
+                g.gas_mass_kg = [v[0], v[1]];
+                let motion = Motion::Hermite {
+                    pitch_start_rad: v[2],
+                    rate_start_rad_s: v[3],
+                    pitch_end_rad: v[4],
+                    rate_end_rad_s: v[5],
+                };
+                let r = act
+                    .step_in_window(&mut g, t0, dt, &motion, &window)
+                    .expect("step");
+                (
+                    [g.gas_mass_kg[0], g.gas_mass_kg[1], r.hinge_moment_mean_nm],
+                    g,
+                )
+            };
+            let mut g = gas0;
+            let motion = Motion::Hermite {
+                pitch_start_rad: base[2],
+                rate_start_rad_s: base[3],
+                pitch_end_rad: base[4],
+                rate_end_rad_s: base[5],
+            };
+            let (rep, jac) = act
+                .step_in_window_with_tangent(&mut g, t0, dt, &motion, &window)
+                .expect("tangent step");
+            let (primal, g_ref) = run(&base);
+            assert_eq!(g, g_ref, "primal gas at t0 {t0}");
+            assert_eq!(rep.hinge_moment_mean_nm.to_bits(), primal[2].to_bits());
+            let scales = [base[0], base[1], 0.01, 2.0, 0.01, 2.0];
+            for c in 0..6 {
+                let h = 1e-6 * scales[c];
+                let (mut up, mut down) = (base, base);
+                up[c] += h;
+                down[c] -= h;
+                let (fu, fd) = (run(&up).0, run(&down).0);
+                for r in 0..3 {
+                    let d = (fu[r] - fd[r]) / (up[c] - down[c]);
+                    // Relative to the output's own scale per unit input scale.
+                    let out_scale = [base[0], base[1], primal[2].abs().max(1.0)][r] / scales[c];
+                    let err = (jac[r][c] - d).abs() / (out_scale + d.abs());
+                    worst = worst.max(err);
+                    assert!(
+                        err < 1e-7,
+                        "t0 {t0} p {p0} {p1}: ∂{r}/∂{c} tangent {} vs differences {d}",
+                        jac[r][c]
+                    );
+                }
+            }
+        }
+    }
+    println!("gas step tangent vs central differences: worst scaled difference {worst:.1e}");
+}
+
+#[test]
+fn the_tangent_run_reproduces_the_run_bit_for_bit() {
+    // Reference: `CoupledSimulation::run` from the same state (a mid-cycle gas and a modal
+    // state from a 0.3 s run), over one cycle and over a cycle and a half (crossing both valve
+    // switches, the second on a cut step), at 500 and 540 m/s.
+    let (sys, options) = clamped_fin();
+    for u in [500.0, 540.0] {
+        let mut sim = setup(
+            &sys,
+            u,
+            &DutyCommand::Step(0.4),
+            SimulationOptions {
+                duration_s: 0.3,
+                ..options.clone()
+            },
+        )
+        .expect("set-up");
+        let warm = sim.run().expect("runs");
+        for duration in [0.04, 0.06] {
+            let mut a = sim.clone();
+            a.restart_from(warm.final_state.clone(), warm.final_gas, duration)
+                .expect("ok");
+            let mut b = a.clone();
+            let r = a.run().expect("runs");
+            let t = b
+                .run_with_tangent()
+                .expect("runs")
+                .expect("inside the guards");
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&t.final_state), bits(&r.final_state), "{u} m/s");
+            assert_eq!(t.final_gas, r.final_gas, "{u} m/s");
+        }
+    }
+}
+
+#[test]
+fn exact_monodromy_multipliers_equal_the_finite_difference_ones_near_the_boundary() {
+    // Reference: today's monodromy, central differences of the one-cycle map
+    // (`stability::floquet::monodromy`, relative step 1e-6 as in `FloquetOptions`), at the
+    // periodic orbit of the clamped fin at DC 40 %, 540 m/s (max|μ| ≈ 0.97, 0.9 m/s below its
+    // Floquet boundary), the orbit found by Newton with the difference Jacobian.
+    //
+    // The achievable agreement is the differences' own accuracy, not 1e-8: their error is
+    // truncation (∝ h², and larger where a step straddles a branch end of the orifice law) plus
+    // the map's round-off over h (∝ 1/h; the laminar segment amplifies the gas's round-off).
+    // Measured at this point: the scaled entries differ by 7e-10, 9e-9 and 1e-7 of the largest
+    // at h = 1e-5, 1e-6 and 1e-7 (growing as 1/h: the differences' noise; at 1e-4 truncation
+    // takes over), the multipliers by 6e-8, 1.4e-7 and 1.7e-6 of max|μ| (the eigenvalues of
+    // this non-normal M amplify the entries' error some hundredfold). The tangent is the limit
+    // both sides approach.
+    let (sys, options) = clamped_fin();
+    let fd_opts = FloquetOptions {
+        monodromy: MonodromyMethod::FiniteDifference,
+        ..FloquetOptions::default()
+    };
+    let point = floquet_at(&sys, 0.4, 540.0, &options, &fd_opts).expect("orbit");
+    let period = 1.0 / sys.model.actuator.expect("actuator").pwm_frequency_hz;
+    let mut sim = setup(&sys, 540.0, &DutyCommand::Step(0.4), options).expect("set-up");
+    sim.restart_from(point.orbit_state.clone(), point.orbit_gas, period)
+        .expect("ok");
+    let exact = sim
+        .clone()
+        .run_with_tangent()
+        .expect("runs")
+        .expect("inside")
+        .jacobian;
+    let n2 = point.orbit_state.len();
+    let m = n2 + 2;
+    let mut z = point.orbit_state.clone();
+    z.extend_from_slice(&point.orbit_gas.gas_mass_kg);
+    let scales: Vec<f64> = z.iter().map(|v| v.abs().max(1e-12)).collect();
+    let template = point.orbit_gas;
+    let mut map_sim = sim.clone();
+    let mut map = |x: &[f64], out: &mut [f64]| -> Result<(), String> {
+        let mut g = template;
+        g.gas_mass_kg = [x[n2], x[n2 + 1]];
+        map_sim
+            .restart_from(x[..n2].to_vec(), g, period)
+            .map_err(|e| e.to_string())?;
+        let r = map_sim.run().map_err(|e| e.to_string())?;
+        out[..n2].copy_from_slice(&r.final_state);
+        out[n2..].copy_from_slice(&r.final_gas.gas_mass_kg);
+        Ok(())
+    };
+    let re = floquet_report(exact.as_ref(), period).expect("eigen");
+    let mut diffs = Vec::new();
+    for rel in [1e-5, 1e-6, 1e-7] {
+        let fd = monodromy(&mut map, &z, &scales, rel).expect("monodromy");
+        let rf = floquet_report(fd.as_ref(), period).expect("eigen");
+        let top = rf.largest_modulus;
+        assert!(top > 0.9 && top < 1.0, "{top}");
+        assert_eq!(re.departure, rf.departure);
+        let mu = re
+            .multipliers
+            .iter()
+            .zip(&rf.multipliers)
+            .take(6)
+            .map(|(a, b)| (a.re - b.re).hypot(a.im - b.im) / top)
+            .fold(0.0, f64::max);
+        // Entries scaled by the state components' magnitudes (M_ij s_j / s_i).
+        let (mut entry, mut norm) = (0.0f64, 0.0f64);
+        for i in 0..m {
+            for j in 0..m {
+                let s = scales[j] / scales[i];
+                entry = entry.max(((exact[(i, j)] - fd[(i, j)]) * s).abs());
+                norm = norm.max((fd[(i, j)] * s).abs());
+            }
+        }
+        println!(
+            "h = {rel:e}: max|μ| exact {:.12}, differences {:.12}; multipliers differ by \
+             {mu:.1e} of max|μ|, scaled entries by {:.1e} of the largest",
+            re.largest_modulus,
+            top,
+            entry / norm
+        );
+        diffs.push((mu, entry / norm));
+    }
+    // At the differences' best step and at today's, the multipliers agree to their accuracy.
+    assert!(diffs[0].0 < 1.5e-7, "{diffs:?}");
+    assert!(diffs[1].0 < 5e-7, "{diffs:?}");
+    assert!(diffs[0].1 < 1e-8 && diffs[1].1 < 5e-8, "{diffs:?}");
+    // Below the best step the differences drift away as their noise grows (∝ 1/h): what is
+    // left is theirs.
+    assert!(
+        diffs[2].1 > diffs[1].1 && diffs[1].1 > diffs[0].1,
+        "{diffs:?}"
+    );
+    // The orbit's own analysis (differences at 1e-6) is what was reproduced.
+    assert!((point.largest_modulus - re.largest_modulus).abs() < 5e-7);
+}
