@@ -11,13 +11,13 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
+use pneuflutter::boundary::frequency::dominant_component;
 use pneuflutter::pneumatic::DutySchedule;
 use pneuflutter::report::plot::Plot;
 use pneuflutter::report::write_json;
 use pneuflutter::simulate::{
     DutyCommand, SimulationOptions, SimulationResult, options_for_model, simulate,
 };
-use pneuflutter::boundary::frequency::dominant_component;
 use pneuflutter::system::{AeroelasticSystem, BuiltStructure};
 
 #[derive(clap::Args)]
@@ -133,7 +133,14 @@ fn missile_response(sys: &AeroelasticSystem, r: &SimulationResult) -> Option<Mis
     let h = &r.history;
     let combine = |per_mode: &[f64], scale: f64| -> Vec<f64> {
         (0..h.len())
-            .map(|k| scale * per_mode.iter().zip(&h.modal).map(|(c, x)| c * x[k]).sum::<f64>())
+            .map(|k| {
+                scale
+                    * per_mode
+                        .iter()
+                        .zip(&h.modal)
+                        .map(|(c, x)| c * x[k])
+                        .sum::<f64>()
+            })
             .collect()
     };
     let f_p = sys.model.actuator.map_or(25.0, |a| a.pwm_frequency_hz);
@@ -145,13 +152,11 @@ fn missile_response(sys: &AeroelasticSystem, r: &SimulationResult) -> Option<Mis
     let oscillations = bands
         .into_iter()
         .filter_map(|(name, band)| {
-            dominant_component(&h.time_s, &h.fin_pitch_deg, band[0], band[1]).map(|c| {
-                Oscillation {
-                    name,
-                    band_hz: band,
-                    frequency_hz: c.frequency_hz,
-                    amplitude_deg: c.amplitude,
-                }
+            dominant_component(&h.time_s, &h.fin_pitch_deg, band[0], band[1]).map(|c| Oscillation {
+                name,
+                band_hz: band,
+                frequency_hz: c.frequency_hz,
+                amplitude_deg: c.amplitude,
             })
         })
         .collect();
