@@ -41,7 +41,7 @@ pub struct Args {
 struct StudyRow {
     pitch_stiffness_nm_per_rad: f64,
     pitch_frequency_hz: f64,
-    bending_frequency_hz: f64,
+    bending_frequency_hz: Option<f64>,
     flutter: Option<FlutterPoint>,
 }
 
@@ -109,10 +109,20 @@ pub fn run(a: Args) -> Result<()> {
             let f = linear_flutter(&s, &velocities)?;
             let modes = &s.modal().modes;
             bar.inc(1);
+            // The fin's pitch and first bending by name (a missile lists its body first), else
+            // the first two modes (a clamped fin's order).
+            let named = |names: &[&str]| {
+                modes
+                    .iter()
+                    .find(|m| names.contains(&m.description.as_str()))
+                    .map(|m| m.frequency_hz)
+            };
             Ok(StudyRow {
                 pitch_stiffness_nm_per_rad: k,
-                pitch_frequency_hz: modes[0].frequency_hz,
-                bending_frequency_hz: modes.get(1).map_or(f64::NAN, |m| m.frequency_hz),
+                pitch_frequency_hz: named(&["fin pitch", "fin rigid pitch"])
+                    .unwrap_or(modes[0].frequency_hz),
+                bending_frequency_hz: named(&["movable fin first bending", "first bending"])
+                    .or(modes.get(1).map(|m| m.frequency_hz)),
                 flutter: f.lowest().cloned(),
             })
         })
@@ -138,11 +148,11 @@ pub fn run(a: Args) -> Result<()> {
         "flutter_frequency_hz",
     ]);
     for r in &study {
-        if let Some(f) = &r.flutter {
+        if let (Some(f), Some(bending)) = (&r.flutter, r.bending_frequency_hz) {
             t.push(vec![
                 r.pitch_stiffness_nm_per_rad,
                 r.pitch_frequency_hz,
-                r.bending_frequency_hz,
+                bending,
                 f.velocity_m_s,
                 f.frequency_hz,
             ]);
@@ -273,14 +283,17 @@ fn report_markdown(
         "| K (N·m/rad) | pitch mode (Hz) | bending (Hz) | flutter velocity (m/s) | flutter frequency (Hz) |\n| --- | --- | --- | --- | --- |"
     );
     for r in study {
+        let bending = r
+            .bending_frequency_hz
+            .map_or("—".to_string(), |b| format!("{b:.1}"));
         match &r.flutter {
             Some(f) => {
                 let _ = writeln!(
                     s,
-                    "| {:.2} | {:.1} | {:.1} | {:.2} | {:.2} |",
+                    "| {:.2} | {:.1} | {} | {:.2} | {:.2} |",
                     r.pitch_stiffness_nm_per_rad,
                     r.pitch_frequency_hz,
-                    r.bending_frequency_hz,
+                    bending,
                     f.velocity_m_s,
                     f.frequency_hz
                 );
@@ -288,8 +301,8 @@ fn report_markdown(
             None => {
                 let _ = writeln!(
                     s,
-                    "| {:.2} | {:.1} | {:.1} | none in range | |",
-                    r.pitch_stiffness_nm_per_rad, r.pitch_frequency_hz, r.bending_frequency_hz
+                    "| {:.2} | {:.1} | {} | none in range | |",
+                    r.pitch_stiffness_nm_per_rad, r.pitch_frequency_hz, bending
                 );
             }
         }

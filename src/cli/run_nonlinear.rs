@@ -31,7 +31,7 @@ pub struct NonlinearRow {
     pub at_sweep_start: bool,
     /// Equivalent-spring linear flutter (max, mean, min P/V), m/s.
     pub equivalent_m_s: [Option<f64>; 3],
-    pub equivalent_stiffness_nm_per_rad: [f64; 3],
+    pub equivalent_stiffness_nm_per_rad: [Option<f64>; 3],
 }
 
 /// The section's results.
@@ -109,7 +109,7 @@ pub fn nonlinear_section(
     for (i, &dc) in DUTY_CYCLES.iter().enumerate() {
         let f = floquet[i].as_ref();
         let mut eq_u = [None; 3];
-        let mut eq_k = [f64::NAN; 3];
+        let mut eq_k = [None; 3];
         if let Some(points) = &equivalent[i] {
             for p in points {
                 let j = match p.spring {
@@ -118,7 +118,7 @@ pub fn nonlinear_section(
                     Spring::Min => 2,
                 };
                 eq_u[j] = p.flutter_velocity_m_s;
-                eq_k[j] = p.stiffness_nm_per_rad;
+                eq_k[j] = Some(p.stiffness_nm_per_rad);
             }
         }
         rows.push(NonlinearRow {
@@ -184,15 +184,12 @@ pub fn nonlinear_section(
         "equivalent_max_stiffness_nm_per_rad",
     ]);
     for r in &rows {
-        if let (Some(u), [Some(a), Some(b), Some(c)]) = (r.flutter_velocity_m_s, r.equivalent_m_s) {
-            t.push(vec![
-                r.dc_percent,
-                u,
-                a,
-                b,
-                c,
-                r.equivalent_stiffness_nm_per_rad[0],
-            ]);
+        if let (Some(u), [Some(a), Some(b), Some(c)], Some(k)) = (
+            r.flutter_velocity_m_s,
+            r.equivalent_m_s,
+            r.equivalent_stiffness_nm_per_rad[0],
+        ) {
+            t.push(vec![r.dc_percent, u, a, b, c, k]);
         }
     }
     t.write_csv(&dir.join("nonlinear_boundary.csv"))?;
@@ -234,7 +231,7 @@ pub fn markdown(n: &NonlinearSection) -> String {
     for r in &n.rows {
         let _ = writeln!(
             s,
-            "| {:.0} | {}{} | {} | {} / {} / {} | {:.2} |",
+            "| {:.0} | {}{} | {} | {} / {} / {} | {} |",
             r.dc_percent,
             fmt(r.flutter_velocity_m_s),
             if r.at_sweep_start {
@@ -246,7 +243,7 @@ pub fn markdown(n: &NonlinearSection) -> String {
             fmt(r.equivalent_m_s[0]),
             fmt(r.equivalent_m_s[1]),
             fmt(r.equivalent_m_s[2]),
-            r.equivalent_stiffness_nm_per_rad[0]
+            fmt(r.equivalent_stiffness_nm_per_rad[0])
         );
     }
     let _ = writeln!(
