@@ -185,7 +185,7 @@ pub fn perturbation_damping(
     stopped_run(&b, u)?;
     let (ha, hb) = (&a.history, &b.history);
     let len = ha.time_s.len().min(hb.time_s.len());
-    let strobed: Vec<Vec<f64>> = ha
+    let mut strobed: Vec<Vec<f64>> = ha
         .modal
         .iter()
         .zip(&hb.modal)
@@ -199,6 +199,35 @@ pub fn perturbation_damping(
                 .collect()
         })
         .collect();
+    // A free-free structure's neutral translations (a missile's heave, a steady pull-up;
+    // [`crate::aeroelastic::StateSpace::neutral_directions`]) carry a difference that never
+    // decays (multiplier 1) and is no flutter: the strobed displacements are taken off their
+    // displacement span. Nothing changes for a model without them.
+    let neutral = sys
+        .time_state_space(u)
+        .map_err(|e| DampingError::Options(format!("state space: {e}")))?
+        .neutral_directions();
+    let n_modes = strobed.len();
+    let mut span: Vec<Vec<f64>> = Vec::new();
+    for w in &neutral {
+        let mut d = w[..n_modes].to_vec();
+        for q in &span {
+            let c: f64 = d.iter().zip(q).map(|(a, b)| a * b).sum();
+            d.iter_mut().zip(q).for_each(|(a, b)| *a -= c * b);
+        }
+        let norm = d.iter().map(|a| a * a).sum::<f64>().sqrt();
+        if norm > 1e-6 {
+            d.iter_mut().for_each(|a| *a /= norm);
+            span.push(d);
+        }
+    }
+    for k in 0..=cycles {
+        for q in &span {
+            let c: f64 = (0..n_modes).map(|j| q[j] * strobed[j][k]).sum();
+            (0..n_modes).for_each(|j| strobed[j][k] -= c * q[j]);
+        }
+    }
+    let largest = strobed.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
     // A well-damped difference decays towards round-off (×0.58 per cycle is 1e-12 in 50
     // cycles): the strobes end where every channel has fallen NOISE_DECAY below the
     // perturbation (keeping at least six).
@@ -212,7 +241,7 @@ pub fn perturbation_damping(
     let channels: Vec<&[f64]> = strobed
         .iter()
         .map(|c| &c[..k_end])
-        .filter(|c| c.iter().any(|v| *v != 0.0))
+        .filter(|c| c.iter().any(|v| v.abs() > 1e-12 * largest))
         .collect();
     let fit = matrix_pencil_multi(
         &channels,

@@ -298,7 +298,9 @@ pub fn classify(
             out.cycles_used = above;
         }
         Response::Converging
-    } else if modulated || b.abs() <= opts.growth_tolerance {
+    } else if b.abs() <= opts.growth_tolerance || (modulated && b > -opts.growth_tolerance) {
+        // A modulated envelope (two close frequencies beating, or a slow airframe mode
+        // riding on the saw tooth) is sustained unless its trend clearly decays.
         if drifting(time_s, &r, start) && b <= opts.growth_tolerance {
             // A residual of one sign is a mean still creeping (a slow actuator still filling),
             // not an oscillation: the transient outlasts the run.
