@@ -262,3 +262,134 @@ fn short_period(path: &str) -> (f64, f64, f64, f64) {
         zeta(&est),
     )
 }
+
+/// The missile's neutral translations: its heave and the steady pull-up (two), none for the
+/// clamped fin (`StateSpace::neutral_directions`, docs/theory.md §10).
+#[test]
+fn a_free_free_missile_has_two_neutral_translations() {
+    for (name, expected) in [("full_missile.toml", 2), ("clamped_fin.toml", 0)] {
+        let model = load(std::path::Path::new(&example(name))).unwrap();
+        let sys = AeroelasticSystem::build(&model, Some(0.0)).unwrap();
+        let ss = sys.time_state_space(1300.0).unwrap();
+        let w = ss.neutral_directions();
+        assert_eq!(w.len(), expected, "{name}");
+        for v in &w {
+            // A w stays in span(W), C w = 0.
+            let m = v.len();
+            let av: Vec<f64> = (0..m)
+                .map(|i| (0..m).map(|j| ss.a[(i, j)] * v[j]).sum())
+                .collect();
+            let in_span: Vec<f64> = w.iter().fold(av.clone(), |mut r, q| {
+                let c: f64 = q.iter().zip(&av).map(|(a, b)| a * b).sum();
+                r.iter_mut().zip(q).for_each(|(x, a)| *x -= c * a);
+                r
+            });
+            let scale = av.iter().fold(1.0f64, |s, x| s.max(x.abs()));
+            assert!(in_span.iter().all(|x| x.abs() < 1e-9 * scale));
+            for r in 0..ss.c.nrows() {
+                let cv: f64 = (0..m).map(|j| ss.c[(r, j)] * v[j]).sum();
+                assert!(cv.abs() < 1e-12);
+            }
+        }
+    }
+}
+
+/// The paper's DC 50 % flutter of the movable fin, about 1400 m/s (± 5 %), by all three
+/// criteria, which agree to 1 % (docs/calibration.md, "The full missile": Floquet 1374.0,
+/// paper 1371.0, damping 1373.4 m/s, all at 188 Hz).
+#[test]
+fn the_three_criteria_find_the_papers_missile_flutter() {
+    let mut found = Vec::new();
+    for criterion in ["floquet", "paper", "damping"] {
+        let v = json(&[
+            "boundary",
+            &example("full_missile.toml"),
+            "--dc",
+            "50",
+            "--criterion",
+            criterion,
+            "--no-friction",
+            "--json",
+        ]);
+        let b = &v["boundary"][0];
+        let u = b["flutter_velocity_m_s"]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{criterion}: a boundary: {b}"));
+        let f = b["frequency_hz"].as_f64().unwrap();
+        assert!((u - 1400.0).abs() < 0.05 * 1400.0, "{criterion}: {u} m/s");
+        assert!((f - 188.0).abs() < 5.0, "{criterion}: {f} Hz");
+        found.push(u);
+    }
+    let (lo, hi) = found
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &u| (a.min(u), b.max(u)));
+    assert!(hi - lo < 0.01 * lo, "criteria disagree: {found:?}");
+}
+
+/// `simulate` on the missile (the paper's Fig 10 at 1300 m/s, DC 50 %): the body's heave and
+/// pitch are in the history, and the fin-root angle's three oscillations are measured: a short
+/// period of about 4.5 Hz, the 25 Hz saw tooth, and a fin-pitch component in 100-400 Hz.
+#[test]
+fn simulate_reports_the_missiles_three_oscillations() {
+    let dir = scratch("missile_fig10");
+    succeed(&[
+        "simulate",
+        &example("full_missile.toml"),
+        "--velocity",
+        "1300",
+        "--dc",
+        "50",
+        "--no-friction",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let csv = std::fs::read_to_string(dir.join("time_history.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.ends_with("xi_13,body_heave_m,body_pitch_deg"),
+        "{header}"
+    );
+    let o: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("oscillations.json")).unwrap())
+            .unwrap();
+    let f = |name: &str| {
+        o.as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["name"] == name)
+            .unwrap()["frequency_hz"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!((f("short period") - 4.5).abs() < 0.3, "{o}");
+    assert!((f("pneumatic") - 25.0).abs() < 0.01);
+    assert!((100.0..400.0).contains(&f("fin pitch")));
+}
+
+/// Missile keys are checked with their names: a station table that does not start at the nose,
+/// a hinge key on the fixed fin, a fin whose root runs off the body.
+#[test]
+fn missile_keys_are_validated_with_their_names() {
+    let cases = [
+        (
+            "stations_m = [0.0, 0.6, 4.0]",
+            "stations_m = [0.1, 0.6, 4.0]",
+            "structure.missile.body.stations_m",
+        ),
+        (
+            "thickness_root_m = 0.008",
+            "thickness_root_m = 0.008\nhinge_chord_fraction = 0.3",
+            "structure.missile.fixed_fin.hinge_chord_fraction",
+        ),
+        (
+            "root_leading_edge_station_m = 3.42",
+            "root_leading_edge_station_m = 3.9",
+            "structure.missile.fixed_fin.root_leading_edge_station_m",
+        ),
+    ];
+    for (i, (from, to, key)) in cases.iter().enumerate() {
+        let path = edited_example_of("full_missile.toml", &format!("missile_key_{i}"), from, to);
+        let e = failure(&["modes", &path]);
+        assert!(e.contains(key), "{key}: {e}");
+    }
+}
