@@ -49,9 +49,7 @@ fn bench(c: &mut Criterion) {
     for k in &cases {
         group.bench_function(k.label, |b| {
             b.iter(|| {
-                black_box(
-                    simulate(&k.sys, k.velocity_m_s, &k.command, k.options.clone()).unwrap(),
-                )
+                black_box(simulate(&k.sys, k.velocity_m_s, &k.command, k.options.clone()).unwrap())
             })
         });
     }
@@ -71,7 +69,11 @@ fn bench(c: &mut Criterion) {
             })
             .fold(f64::INFINITY, f64::min);
         let ns = best * 1e9 / 10_000.0;
-        println!("{}: {:.2} ms per 1 s run, {ns:.0} ns per step", k.label, best * 1e3);
+        println!(
+            "{}: {:.2} ms per 1 s run, {ns:.0} ns per step",
+            k.label,
+            best * 1e3
+        );
         per_step.push(ns);
     }
     println!(

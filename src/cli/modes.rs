@@ -36,6 +36,9 @@ pub struct ModesSummary<'a> {
     pub coordinates: Option<Vec<String>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub shapes: Option<Vec<Vec<f64>>>,
+    /// A missile's half model: stations, mass, centre of mass and pitch inertia.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub missile: Option<pneuflutter::structure::missile::MissileLayout>,
 }
 
 /// The coupled in-vacuo modes of a modal model: descriptions, and shapes.
@@ -85,6 +88,7 @@ fn run_modal(a: &Args, model: &pneuflutter::model::Model, modal: &ModalModel) ->
         model: &model.name,
         modes: &modes,
         coordinates: Some(coordinates.clone()),
+        missile: None,
         shapes: Some(shapes.clone()),
     };
     if let Some(dir) = &a.out {
@@ -151,11 +155,16 @@ pub fn run(a: Args) -> Result<()> {
     let (structure, _) = build_structure(&model, a.pitch_stiffness)
         .with_context(|| format!("{}: cannot compute the modes", a.model.display()))?;
     let modes = &structure.modal().modes;
+    let missile = match &structure {
+        BuiltStructure::Missile(m) => Some(m.layout),
+        _ => None,
+    };
     let summary = ModesSummary {
         model: &model.name,
         modes,
         coordinates: None,
         shapes: None,
+        missile,
     };
     if let Some(dir) = &a.out {
         write_modes(dir, &structure)?;
@@ -165,6 +174,16 @@ pub fn run(a: Args) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         print_modes(&model.name, modes);
+        if let Some(l) = missile {
+            println!(
+                "  half model: {:.3} kg, centre of mass at {:.4} m, pitch inertia {:.4} kg·m²; hinge at {:.4} m, actuator backup at {:.4} m",
+                l.half_model_mass_kg,
+                l.center_of_mass_station_m,
+                l.half_model_pitch_inertia_kg_m2,
+                l.hinge_station_m,
+                l.actuator_backup_station_m
+            );
+        }
     }
     Ok(())
 }
@@ -202,5 +221,21 @@ pub fn write_modes(dir: &std::path::Path, structure: &BuiltStructure) -> Result<
         s.push(row);
     }
     s.write_csv(&dir.join("mode_shapes.csv"))?;
+    if let BuiltStructure::Missile(m) = structure {
+        // The body's deflection at its nodes (mode_shapes.csv holds the movable fin's).
+        let mut cols = vec!["x_m".to_string()];
+        cols.extend(modes.iter().map(|m| format!("mode{}_w_m", m.number)));
+        let mut b = Table {
+            columns: cols,
+            rows: Vec::new(),
+        };
+        let w: Vec<Vec<f64>> = (0..modes.len()).map(|j| m.body.nodal_w(j)).collect();
+        for (node, &x) in m.body.nodes().iter().enumerate() {
+            let mut row = vec![x];
+            row.extend(w.iter().map(|wj| wj[node]));
+            b.push(row);
+        }
+        b.write_csv(&dir.join("body_mode_shapes.csv"))?;
+    }
     Ok(())
 }
