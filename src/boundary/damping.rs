@@ -221,6 +221,8 @@ pub fn perturbation_damping(
             span.push(d);
         }
     }
+    // Strobe by strobe: each is one vector over the modes (channel-major storage).
+    #[allow(clippy::needless_range_loop)]
     for k in 0..=cycles {
         for q in &span {
             let c: f64 = (0..n_modes).map(|j| q[j] * strobed[j][k]).sum();
