@@ -347,13 +347,23 @@ pub fn floquet_at(
         // from the warm-up's end for two more model durations; diverging there is unstable for
         // the search, anything else leaves the orbit not found (an error, not flutter).
         Err(e) if left_guard => {
-            let mut on = sim.clone();
-            on.restart_from(
-                first.final_state.clone(),
-                first.final_gas,
-                2.0 * cycles * period,
-            )?;
-            let r = on.run()?;
+            // Without a warm-up extension the run is repeated from rest for three model
+            // durations, so a guard reached soon after the first duration's end is classified
+            // on the whole history (a slowly growing large oscillation, not a quasi-static
+            // split of a few cycles).
+            let r = if warmed <= cycles * period {
+                let mut long = simulation.clone();
+                long.duration_s = 3.0 * cycles * period;
+                setup(sys, u, &DutyCommand::Step(dc), long)?.run()?
+            } else {
+                let mut on = sim.clone();
+                on.restart_from(
+                    first.final_state.clone(),
+                    first.final_gas,
+                    2.0 * cycles * period,
+                )?;
+                on.run()?
+            };
             if r.stop.stopped() && r.summary.response.is_flutter() {
                 return Err(FloquetCriterionError::Diverged { velocity_m_s: u });
             }
