@@ -393,3 +393,25 @@ fn missile_keys_are_validated_with_their_names() {
         assert!(e.contains(key), "{key}: {e}");
     }
 }
+
+/// DC 0 on the missile: the vented equilibrium's stability excludes the neutral translations'
+/// zero eigenvalues, and with both cylinders at ambient pressure (almost no pneumatic
+/// stiffness) it lies within 1 % of the free-pitch root-locus flutter (1214.4 vs 1212.0 m/s).
+#[test]
+fn the_vented_missile_flutters_as_its_free_pitch_linear_system() {
+    let v = json(&[
+        "boundary",
+        &example("full_missile.toml"),
+        "--dc",
+        "0",
+        "--no-friction",
+        "--json",
+    ]);
+    let u0 = v["boundary"][0]["flutter_velocity_m_s"].as_f64().unwrap();
+    let lin = json(&["flutter", &example("full_missile.toml"), "--json"]);
+    let ul = lin["flutter"][0]["velocity_m_s"].as_f64().unwrap();
+    assert!(
+        (u0 - ul).abs() < 0.01 * ul,
+        "DC 0 {u0} m/s, free-pitch linear {ul} m/s"
+    );
+}

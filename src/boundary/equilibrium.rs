@@ -126,7 +126,28 @@ pub fn vented_stability(
     u: f64,
     simulation: &SimulationOptions,
 ) -> Result<EquilibriumPoint, EquilibriumError> {
-    let j = vented_jacobian(sys, u, simulation)?;
+    let mut j = vented_jacobian(sys, u, simulation)?;
+    // A free-free structure's neutral translations (invariant under the coupled Jacobian, which
+    // sees the structure through its outputs only) carry eigenvalues 0 that are no instability:
+    // the spectrum is the quotient's, `Qᵀ J Q` with Q an orthonormal basis of their complement.
+    let neutral = sys.time_state_space(u)?.neutral_directions();
+    if !neutral.is_empty() {
+        let m = j.nrows();
+        let d = neutral.len();
+        // P = I − W Wᵀ has m − d unit singular values; their vectors span the complement.
+        let p = Mat::from_fn(m, m, |r, c| {
+            let w: f64 = neutral
+                .iter()
+                .map(|v| v.get(r).copied().unwrap_or(0.0) * v.get(c).copied().unwrap_or(0.0))
+                .sum();
+            f64::from(u8::from(r == c)) - w
+        });
+        let svd = p
+            .thin_svd()
+            .map_err(|_| EquilibriumError::Eigen { velocity_m_s: u })?;
+        let q = Mat::from_fn(m, m - d, |r, c| svd.U()[(r, c)]);
+        j = q.transpose() * &j * &q;
+    }
     let ev = j
         .eigenvalues()
         .map_err(|_| EquilibriumError::Eigen { velocity_m_s: u })?;
