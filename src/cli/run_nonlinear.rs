@@ -51,6 +51,9 @@ pub struct StepResponse {
     pub pitch_mean_deg: f64,
     pub pitch_peak_to_peak_deg: f64,
     pub settling_time_s: Option<f64>,
+    /// A missile's fin-root oscillations (short period, saw tooth, fin pitch; Fig 10).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub oscillations: Option<Vec<pneuflutter::simulate::oscillations::Oscillation>>,
 }
 
 /// Compute the section (`None` without an actuator) and write its CSV and plots into `dir`.
@@ -164,7 +167,15 @@ pub fn nonlinear_section(
                 .collect(),
         );
         let s = &r.summary;
+        let oscillations = matches!(
+            sys.structure,
+            pneuflutter::system::BuiltStructure::Missile(_)
+        )
+        .then(|| {
+            pneuflutter::simulate::oscillations::fin_root_oscillations(h, act.pwm_frequency_hz)
+        });
         step_responses.push(StepResponse {
+            oscillations,
             dc_percent: dc,
             velocity_m_s: reference,
             response: s.response.name().to_string(),
@@ -267,5 +278,21 @@ pub fn markdown(n: &NonlinearSection) -> String {
         );
     }
     let _ = writeln!(s, "\n![fin pitch after the DC step](step_response.png)\n");
+    for r in &n.step_responses {
+        let Some(o) = &r.oscillations else { continue };
+        let _ = writeln!(
+            s,
+            "Fin-root angle (relative to the body) at DC {:.0} %, the paper's Fig 10: the dominant component of each band.\n\n| oscillation | band (Hz) | frequency (Hz) | amplitude (deg) |\n| --- | --- | --- | --- |",
+            r.dc_percent
+        );
+        for c in o {
+            let _ = writeln!(
+                s,
+                "| {} | {:.0}-{:.0} | {:.3} | {:.4} |",
+                c.name, c.band_hz[0], c.band_hz[1], c.frequency_hz, c.amplitude_deg
+            );
+        }
+        let _ = writeln!(s);
+    }
     s
 }

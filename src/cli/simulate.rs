@@ -11,10 +11,10 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use pneuflutter::boundary::frequency::dominant_component;
 use pneuflutter::pneumatic::DutySchedule;
 use pneuflutter::report::plot::Plot;
 use pneuflutter::report::write_json;
+use pneuflutter::simulate::oscillations::{Oscillation, fin_root_oscillations};
 use pneuflutter::simulate::{
     DutyCommand, SimulationOptions, SimulationResult, options_for_model, simulate,
 };
@@ -110,15 +110,6 @@ fn check(a: &Args, dc: f64, duration: f64, dt: f64) -> Result<()> {
     Ok(())
 }
 
-/// One oscillation of the fin-root angle: the dominant component of a band.
-#[derive(serde::Serialize)]
-struct Oscillation {
-    name: &'static str,
-    band_hz: [f64; 2],
-    frequency_hz: f64,
-    amplitude_deg: f64,
-}
-
 /// A missile's body motion and the oscillations of its fin-root angle (module docs).
 struct MissileResponse {
     body_heave_m: Vec<f64>,
@@ -144,22 +135,7 @@ fn missile_response(sys: &AeroelasticSystem, r: &SimulationResult) -> Option<Mis
             .collect()
     };
     let f_p = sys.model.actuator.map_or(25.0, |a| a.pwm_frequency_hz);
-    let bands: [(&'static str, [f64; 2]); 3] = [
-        ("short period", [1.0, 12.0]),
-        ("pneumatic", [0.8 * f_p, 1.2 * f_p]),
-        ("fin pitch", [100.0, 400.0]),
-    ];
-    let oscillations = bands
-        .into_iter()
-        .filter_map(|(name, band)| {
-            dominant_component(&h.time_s, &h.fin_pitch_deg, band[0], band[1]).map(|c| Oscillation {
-                name,
-                band_hz: band,
-                frequency_hz: c.frequency_hz,
-                amplitude_deg: c.amplitude,
-            })
-        })
-        .collect();
+    let oscillations = fin_root_oscillations(h, f_p);
     Some(MissileResponse {
         body_heave_m: combine(&m.body_heave, 1.0),
         body_pitch_deg: combine(&m.body_pitch, 180.0 / std::f64::consts::PI),

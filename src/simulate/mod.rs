@@ -25,6 +25,7 @@ pub mod classify;
 pub mod command;
 pub mod coupled;
 pub mod history;
+pub mod oscillations;
 pub mod stepper;
 pub mod summary;
 
