@@ -286,6 +286,7 @@ fn generated_mutants_of_the_examples_end_cleanly() {
         "typical_section.toml",
         "strip_fin.toml",
         "modal_section.toml",
+        "full_missile.toml",
     ] {
         let text = std::fs::read_to_string(example(name)).unwrap();
         for k in 0..per_example {
@@ -329,7 +330,8 @@ fn generated_mutants_of_the_examples_end_cleanly() {
             }
         }
     }
-    assert_eq!(runs, 5 * per_example * 2 + per_example);
+    // Six examples through modes and flutter; the two with an actuator through simulate.
+    assert_eq!(runs, 6 * per_example * 2 + 2 * per_example);
     // The mutants exercise the analyses, not only the reader: many still run to the end.
     eprintln!("{succeeded} of {runs} runs succeeded, the rest refused cleanly");
     assert!(
