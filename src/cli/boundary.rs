@@ -439,7 +439,7 @@ pub(crate) fn error_text(e: &anyhow::Error) -> String {
 
 /// A duty cycle whose search failed: kept in the table (no velocity) with the reason, so one
 /// degenerate point does not lose the rest of the sweep.
-fn failed_row(dc_percent: f64, friction: bool, e: &anyhow::Error, quiet: bool) -> Row {
+pub(crate) fn failed_row(dc_percent: f64, friction: bool, e: &anyhow::Error, quiet: bool) -> Row {
     if !quiet {
         eprintln!("warning: DC {dc_percent} %: {}", error_text(e));
     }
@@ -870,4 +870,116 @@ fn print_human(rows: &[Row], wall: f64) {
         );
     }
     println!("{} boundaries in {wall:.2} s", rows.len());
+}
+
+/// The settings of one boundary search, as `boundary` takes them from its flags and the model.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Search {
+    pub start_m_s: f64,
+    pub max_m_s: f64,
+    pub coarse_m_s: f64,
+    pub fine_m_s: f64,
+    pub tolerance_m_s: f64,
+    pub duration_s: f64,
+    pub time_step_s: f64,
+}
+
+impl Search {
+    /// `boundary`'s defaults for `model`: its analysis sweep and run, 5 / 1 m/s steps, 0.05 m/s.
+    pub(crate) fn of_model(model: &pneuflutter::model::Model) -> Self {
+        Self {
+            start_m_s: model.analysis.velocity_min_m_s,
+            max_m_s: model.analysis.velocity_max_m_s,
+            coarse_m_s: 5.0,
+            fine_m_s: 1.0,
+            tolerance_m_s: 0.05,
+            duration_s: model.analysis.duration_s,
+            time_step_s: model.analysis.time_step_s,
+        }
+    }
+}
+
+/// One duty cycle's boundary (percent) by `criterion` as a row, as `boundary` computes it (DC 0:
+/// the vented equilibrium); a failed search is a failed row with its reason.
+pub(crate) fn boundary_row(
+    sys: &AeroelasticSystem,
+    dc_percent: f64,
+    criterion: Criterion,
+    friction: bool,
+    s: &Search,
+) -> Row {
+    let simulation = SimulationOptions {
+        time_step_s: s.time_step_s,
+        duration_s: s.duration_s,
+        friction,
+        ..options_for_model(&sys.model)
+    };
+    let dc = dc_percent / 100.0;
+    let row: Result<Row> = if dc_percent == 0.0 {
+        if friction {
+            Err(anyhow::anyhow!(
+                "DC 0 with friction: the fin rests in stiction, whose linearization is not defined; allowed without friction"
+            ))
+        } else {
+            vented_boundary(
+                sys,
+                s.start_m_s,
+                s.max_m_s,
+                s.coarse_m_s,
+                s.tolerance_m_s,
+                &simulation,
+            )
+            .map(|b| Row::from(&b))
+            .map_err(anyhow::Error::from)
+        }
+    } else {
+        match criterion {
+            Criterion::Paper => paper_boundary(
+                sys,
+                dc,
+                &PaperProtocol {
+                    velocity_start_m_s: s.start_m_s,
+                    velocity_max_m_s: s.max_m_s,
+                    coarse_step_m_s: s.coarse_m_s,
+                    fine_step_m_s: s.fine_m_s,
+                    simulation,
+                },
+            )
+            .map(|b| Row::from(&b))
+            .map_err(anyhow::Error::from),
+            Criterion::Floquet if friction => Err(anyhow::anyhow!(
+                "the Floquet criterion with friction: O-ring friction makes the one-cycle map non-smooth (stick-slip); allowed without friction (use the paper or damping criterion with friction)"
+            )),
+            Criterion::Floquet => floquet_boundary(
+                sys,
+                dc,
+                &FloquetProtocol {
+                    velocity_start_m_s: s.start_m_s,
+                    velocity_max_m_s: s.max_m_s,
+                    coarse_step_m_s: s.coarse_m_s,
+                    tolerance_m_s: s.tolerance_m_s,
+                    simulation,
+                    floquet: FloquetOptions::default(),
+                },
+            )
+            .map(|b| Row::from(&b))
+            .map_err(anyhow::Error::from),
+            Criterion::Damping => damping_boundary(
+                sys,
+                dc,
+                &BisectionProtocol {
+                    velocity_start_m_s: s.start_m_s,
+                    velocity_max_m_s: s.max_m_s,
+                    coarse_step_m_s: s.coarse_m_s,
+                    tolerance_m_s: s.tolerance_m_s,
+                    simulation,
+                    damping: DampingOptions::default(),
+                },
+            )
+            .map(|b| Row::from(&b))
+            .map_err(anyhow::Error::from),
+        }
+    };
+    row.with_context(|| format!("boundary at DC {dc_percent} %"))
+        .unwrap_or_else(|e| failed_row(dc_percent, friction, &e, true))
 }

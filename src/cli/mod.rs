@@ -18,6 +18,7 @@ mod run;
 mod run_nonlinear;
 mod section;
 mod simulate;
+mod study;
 
 #[derive(Parser)]
 #[command(
@@ -42,6 +43,8 @@ enum Command {
     Boundary(boundary::Args),
     /// Equivalent linear system (Eq 17): springs from the steady P/V, linear flutter vs DC.
     Equivalent(equivalent::Args),
+    /// The nonlinear flutter boundary over design variants: any numeric model key, varied.
+    Study(study::Args),
     /// Modal matrices, Q^R/Q^I, A, B, C, Phi, Gamma as CSV and .npy with index.json.
     Export(export::Args),
     /// The standard atmosphere (US-1976) at a geometric altitude.
@@ -64,6 +67,7 @@ pub fn run() -> Result<()> {
         Command::Simulate(a) => simulate::run(a),
         Command::Boundary(a) => boundary::run(a),
         Command::Equivalent(a) => equivalent::run(a),
+        Command::Study(a) => study::run(a),
     }
 }
 

@@ -1,0 +1,509 @@
+//! `pneuflutter study MODEL --vary KEY=VALUES [--vary KEY2=VALUES] [--dc LIST]
+//! [--criterion floquet|paper|damping] [--friction|--no-friction] [--json] [--out DIR]`: the
+//! nonlinear flutter boundary over design variants (the paper's Figs 8, 9, 11 studies).
+//!
+//! KEY is any numeric key of the model file by its dotted path (`structure.fin.rear_modulus_ratio`,
+//! `actuator.pwm_frequency_hz`, `structure.missile.masses.1.mass_kg` for the second mass);
+//! VALUES a list (`1,0.5,0.2`) or an inclusive range `START:STOP:STEP` (`15:40:5`). Several
+//! `--vary` give their Cartesian product, the first varying slowest. Every variant is the model
+//! file with those keys set, validated like a model file (an error names the variant and the
+//! key). Each variant × DC is one boundary search as `boundary` runs it (DC 0: the vented
+//! equilibrium), in parallel with a progress bar; a failed search is a row with its reason, and
+//! the command then exits 1 after writing the table. Each row carries the variant's fin bending
+//! frequency (the movable fin's first bending on a missile, the first bending otherwise), so a
+//! stiffness-tailoring study shows whether it kept the bending frequency (Fig 8).
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use pneuflutter::model::limits::num;
+use pneuflutter::model::parse;
+use pneuflutter::report::plot::Plot;
+use pneuflutter::report::{write_atomic, write_json};
+use pneuflutter::system::AeroelasticSystem;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::boundary::{Criterion, Row, Search, boundary_row, duty_cycles, unresolved};
+
+/// Most values of one `--vary`, and most boundary searches of one study.
+const MAX_VALUES: usize = 1000;
+const MAX_SEARCHES: usize = 10_000;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Model file (TOML) with an [actuator] table.
+    pub model: PathBuf,
+    /// A numeric key by its dotted path and its values: `KEY=V1,V2,…` or `KEY=START:STOP:STEP`
+    /// (inclusive); repeat for a product of several keys.
+    #[arg(long = "vary", required = true)]
+    pub vary: Vec<String>,
+    /// Duty cycles, percent, comma-separated (default: the model's duty_cycle_percent).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub dc: Option<Vec<f64>>,
+    /// Stability criterion (as `boundary`).
+    #[arg(long, value_enum, default_value = "floquet")]
+    pub criterion: Criterion,
+    /// O-ring friction of Eq 16 with each variant's f1, f2 (paper and damping criteria).
+    #[arg(long, overrides_with = "no_friction")]
+    pub friction: bool,
+    /// No friction (the default).
+    #[arg(long, overrides_with = "friction")]
+    pub no_friction: bool,
+    /// Print the JSON summary on stdout (nothing else).
+    #[arg(long)]
+    pub json: bool,
+    /// Write study.csv, study.json and flutter_vs_<key>.png/.svg here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// One `--vary`.
+#[derive(Debug, Clone, PartialEq)]
+struct Vary {
+    key: String,
+    values: Vec<f64>,
+}
+
+/// `KEY=V1,V2` or `KEY=START:STOP:STEP`.
+fn parse_vary(s: &str) -> Result<Vary> {
+    let (key, values) = s.split_once('=').ok_or_else(|| {
+        anyhow::anyhow!("--vary {s}: allowed is KEY=V1,V2,… or KEY=START:STOP:STEP")
+    })?;
+    let key = key.trim();
+    if key.is_empty() || key.split('.').any(|p| p.trim().is_empty()) {
+        anyhow::bail!(
+            "--vary {s}: the key must be a dotted path such as actuator.pwm_frequency_hz"
+        );
+    }
+    let number = |t: &str| -> Result<f64> {
+        let v: f64 = t
+            .trim()
+            .parse()
+            .map_err(|_| anyhow::anyhow!("--vary {s}: `{t}` is not a number"))?;
+        if !v.is_finite() {
+            anyhow::bail!("--vary {s}: `{t}` is not finite");
+        }
+        Ok(v)
+    };
+    let values: Vec<f64> = if values.contains(':') {
+        let parts: Vec<&str> = values.split(':').collect();
+        let [a, b, step] = parts[..] else {
+            anyhow::bail!("--vary {s}: a range is START:STOP:STEP");
+        };
+        let (a, b, step) = (number(a)?, number(b)?, number(step)?);
+        if step == 0.0 || (b - a) * step < 0.0 {
+            anyhow::bail!("--vary {s}: the step must be non-zero and lead from START to STOP");
+        }
+        let n = ((b - a) / step + 1e-9).floor() + 1.0;
+        if n > MAX_VALUES as f64 {
+            anyhow::bail!(
+                "--vary {s}: {} values; the limit is {MAX_VALUES} (each is a boundary search per duty cycle)",
+                num(n)
+            );
+        }
+        (0..n as usize).map(|k| a + k as f64 * step).collect()
+    } else {
+        values.split(',').map(number).collect::<Result<_>>()?
+    };
+    if values.is_empty() || values.len() > MAX_VALUES {
+        anyhow::bail!("--vary {s}: allowed are 1 to {MAX_VALUES} values");
+    }
+    Ok(Vary {
+        key: key.to_string(),
+        values,
+    })
+}
+
+/// Set the dotted `key` of a parsed model file to `value` (an integer where the file has one or
+/// the value is integral and the key is new).
+fn set_key(table: &mut toml::Table, key: &str, value: f64) -> Result<()> {
+    let parts: Vec<&str> = key.split('.').collect();
+    let (last, path) = parts.split_last().expect("a key has a segment");
+    let mut here: &mut toml::Value = table
+        .get_mut(parts[0])
+        .filter(|_| !path.is_empty())
+        .ok_or_else(|| {
+            anyhow::anyhow!(
+                "--vary {key}: the model file has no table `{}` (allowed: a numeric key under one of its tables)",
+                parts[0]
+            )
+        })?;
+    for (i, seg) in path.iter().enumerate().skip(1) {
+        let at = parts[..=i].join(".");
+        here = match here {
+            toml::Value::Table(t) => t.get_mut(*seg),
+            toml::Value::Array(a) => seg.parse::<usize>().ok().and_then(|k| a.get_mut(k)),
+            _ => None,
+        }
+        .ok_or_else(|| anyhow::anyhow!("--vary {key}: the model file has no `{at}`"))?;
+    }
+    let integral = value.fract() == 0.0 && value.abs() < 9.0e15;
+    let slot = match here {
+        toml::Value::Table(t) => t,
+        _ => anyhow::bail!("--vary {key}: `{}` is not a table", path.join(".")),
+    };
+    let new = match slot.get(*last) {
+        Some(toml::Value::Integer(_)) if integral => toml::Value::Integer(value as i64),
+        Some(toml::Value::Integer(_)) => {
+            anyhow::bail!("--vary {key}={}: the key takes an integer", num(value))
+        }
+        Some(toml::Value::Float(_)) => toml::Value::Float(value),
+        None if integral => toml::Value::Integer(value as i64),
+        None => toml::Value::Float(value),
+        Some(other) => anyhow::bail!(
+            "--vary {key}: the key holds a {} in the model file, not a number",
+            other.type_str()
+        ),
+    };
+    slot.insert((*last).to_string(), new);
+    Ok(())
+}
+
+/// One row: the variant, its boundary at one DC, and its bending frequency.
+#[derive(Serialize)]
+struct StudyRow {
+    variant: serde_json::Map<String, serde_json::Value>,
+    #[serde(flatten)]
+    row: Row,
+    bending_frequency_hz: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct Summary<'a> {
+    model: &'a str,
+    criterion: Criterion,
+    vary: Vec<&'a str>,
+    wall_time_s: f64,
+    study: &'a [StudyRow],
+}
+
+/// The fin's first bending frequency of a built system, by name.
+fn bending_hz(sys: &AeroelasticSystem) -> Option<f64> {
+    let modes = &sys.modal().modes;
+    ["movable fin first bending", "first bending"]
+        .iter()
+        .find_map(|n| modes.iter().find(|m| m.description == *n))
+        .map(|m| m.frequency_hz)
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let base = super::load_model(&a.model)?;
+    let spec = base.actuator.ok_or_else(|| {
+        anyhow::anyhow!(
+            "{}: the model has no [actuator] table; study needs the pneumatic actuator",
+            a.model.display()
+        )
+    })?;
+    let varies: Vec<Vary> = a
+        .vary
+        .iter()
+        .map(|s| parse_vary(s))
+        .collect::<Result<_>>()?;
+    for (i, v) in varies.iter().enumerate() {
+        if varies[..i].iter().any(|w| w.key == v.key) {
+            anyhow::bail!("--vary {}: the key is varied twice", v.key);
+        }
+    }
+    let dcs = duty_cycles(Some(
+        &a.dc
+            .clone()
+            .unwrap_or(vec![(100.0 * spec.duty_cycle * 1e6).round() / 1e6]),
+    ))?;
+    let n_variants = varies
+        .iter()
+        .try_fold(1usize, |n, v| n.checked_mul(v.values.len()))
+        .filter(|&n| n.saturating_mul(dcs.len()) <= MAX_SEARCHES)
+        .ok_or_else(|| {
+            anyhow::anyhow!(
+                "--vary: more than {MAX_SEARCHES} boundary searches (variants × duty cycles); each is a series of time-marching runs"
+            )
+        })?;
+    let friction = a.friction && !a.no_friction;
+    let text = std::fs::read_to_string(&a.model)
+        .with_context(|| format!("cannot read {}", a.model.display()))?;
+    let table: toml::Table = text
+        .parse()
+        .with_context(|| format!("{}: not a TOML table", a.model.display()))?;
+
+    // Every variant is validated before anything is computed.
+    let mut variants = Vec::with_capacity(n_variants);
+    for k in 0..n_variants {
+        let mut rest = k;
+        let mut t = table.clone();
+        let mut values = Vec::with_capacity(varies.len());
+        for (i, v) in varies.iter().enumerate() {
+            let inner: usize = varies[i + 1..].iter().map(|w| w.values.len()).product();
+            let x = v.values[rest / inner];
+            rest %= inner;
+            set_key(&mut t, &v.key, x)?;
+            values.push(x);
+        }
+        let label = varies
+            .iter()
+            .zip(&values)
+            .map(|(v, x)| format!("{}={}", v.key, num(*x)))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let edited = toml::to_string(&t).context("cannot write the variant")?;
+        let model = parse(&edited, &a.model).map_err(|e| match e {
+            // A syntax error's line and column are the variant's text, not the user's file.
+            pneuflutter::model::ModelError::Syntax { file, message } => {
+                let message = message
+                    .split_once("): ")
+                    .filter(|(head, _)| head.starts_with("line "))
+                    .map_or(message.clone(), |(head, rest)| {
+                        let key = head.split_once("(key ").map_or("", |(_, k)| k);
+                        format!("key {key}: {rest}")
+                    });
+                anyhow::anyhow!("{}: variant {label}: {message}", file.display())
+            }
+            other => anyhow::Error::from(other).context(format!("variant {label}")),
+        })?;
+        variants.push((values, label, model));
+    }
+
+    let bar = super::boundary::progress(n_variants * dcs.len(), a.json, "boundaries");
+    bar.set_message(format!("{:?} study", a.criterion).to_lowercase());
+    let clock = std::time::Instant::now();
+    let systems: Vec<Result<AeroelasticSystem>> = variants
+        .par_iter()
+        .map(|(_, label, m)| {
+            AeroelasticSystem::build(m, Some(0.0))
+                .with_context(|| format!("variant {label}: cannot build the aeroelastic system"))
+        })
+        .collect();
+    let tasks: Vec<(usize, f64)> = (0..n_variants)
+        .flat_map(|v| dcs.iter().map(move |&d| (v, d)))
+        .collect();
+    let rows: Vec<StudyRow> = tasks
+        .par_iter()
+        .map(|&(v, dc)| {
+            let (values, _, model) = &variants[v];
+            let (row, bending) = match &systems[v] {
+                Ok(sys) => (
+                    boundary_row(sys, dc, a.criterion, friction, &Search::of_model(model)),
+                    bending_hz(sys),
+                ),
+                Err(e) => (super::boundary::failed_row(dc, friction, e, true), None),
+            };
+            bar.inc(1);
+            let mut variant = serde_json::Map::new();
+            for (w, x) in varies.iter().zip(values) {
+                variant.insert(w.key.clone(), serde_json::json!(x));
+            }
+            StudyRow {
+                variant,
+                row,
+                bending_frequency_hz: bending,
+            }
+        })
+        .collect();
+    bar.finish_and_clear();
+    let summary = Summary {
+        model: &base.name,
+        criterion: a.criterion,
+        vary: varies.iter().map(|v| v.key.as_str()).collect(),
+        wall_time_s: clock.elapsed().as_secs_f64(),
+        study: &rows,
+    };
+    if let Some(dir) = &a.out {
+        write_outputs(dir, &summary, &varies, &dcs)?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print_human(&summary, &varies);
+    }
+    let failed = rows.iter().filter(|r| unresolved(&r.row)).count();
+    if failed > 0 {
+        anyhow::bail!(
+            "{}: {failed} of {} boundaries unresolved (a failed search, or unstable from the first velocity analysed); the table has the reason per row",
+            a.model.display(),
+            rows.len()
+        );
+    }
+    Ok(())
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| format!("{x:.10e}"))
+}
+
+fn write_outputs(dir: &std::path::Path, s: &Summary, varies: &[Vary], dcs: &[f64]) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut csv = String::new();
+    for v in varies {
+        csv.push_str(&v.key);
+        csv.push(',');
+    }
+    csv.push_str("dc_percent,friction,flutter_velocity_m_s,frequency_hz,bending_frequency_hz,response_at_boundary,error\n");
+    for r in s.study {
+        for v in varies {
+            let x = r.variant[&v.key].as_f64().unwrap_or(f64::NAN);
+            csv.push_str(&format!("{x:.10e},"));
+        }
+        let quote = |t: &Option<String>| {
+            t.as_ref()
+                .map_or(String::new(), |t| format!("\"{}\"", t.replace('"', "'")))
+        };
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{}\n",
+            r.row.dc_percent,
+            r.row.friction,
+            opt(r.row.flutter_velocity_m_s),
+            opt(r.row.frequency_hz),
+            opt(r.bending_frequency_hz),
+            quote(&r.row.response_at_boundary),
+            quote(&r.row.error)
+        ));
+    }
+    write_atomic(&dir.join("study.csv"), csv.as_bytes())?;
+    write_json(&dir.join("study.json"), s)?;
+    // Flutter velocity against the first key: one curve per DC (and per value of the second).
+    let first = &varies[0];
+    let groups: Vec<(String, Vec<(f64, f64)>)> = {
+        let seconds: Vec<Option<f64>> = match varies.get(1) {
+            Some(v) => v.values.iter().map(|x| Some(*x)).collect(),
+            None => vec![None],
+        };
+        let mut g = Vec::new();
+        for &dc in dcs {
+            for second in &seconds {
+                let pts: Vec<(f64, f64)> = s
+                    .study
+                    .iter()
+                    .filter(|r| r.row.dc_percent == dc)
+                    .filter(|r| {
+                        second.is_none_or(|x| r.variant[&varies[1].key].as_f64() == Some(x))
+                    })
+                    .filter_map(|r| {
+                        Some((r.variant[&first.key].as_f64()?, r.row.flutter_velocity_m_s?))
+                    })
+                    .collect();
+                let name = match second {
+                    Some(x) => format!("DC {dc} %, {}={}", varies[1].key, num(*x)),
+                    None => format!("DC {dc} %"),
+                };
+                g.push((name, pts));
+            }
+        }
+        g
+    };
+    let safe: String = first
+        .key
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let mut plot = Plot::new(
+        &format!("{}: flutter velocity vs {}", s.model, first.key),
+        &first.key,
+        "flutter_velocity_m_s",
+    );
+    for (name, pts) in groups {
+        if !pts.is_empty() {
+            plot = plot.line(&name, pts.clone()).points("", pts);
+        }
+    }
+    plot.write(&dir.join(format!("flutter_vs_{safe}")))?;
+    Ok(())
+}
+
+fn print_human(s: &Summary, varies: &[Vary]) {
+    let keys: Vec<&str> = varies.iter().map(|v| v.key.as_str()).collect();
+    println!(
+        "{}: {} study over {}",
+        s.model,
+        format!("{:?}", s.criterion).to_lowercase(),
+        keys.join(" × ")
+    );
+    for r in s.study {
+        let label = varies
+            .iter()
+            .map(|v| {
+                format!(
+                    "{}={}",
+                    v.key,
+                    num(r.variant[&v.key].as_f64().unwrap_or(f64::NAN))
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        let u = r.row.flutter_velocity_m_s.map_or_else(
+            || {
+                r.row
+                    .error
+                    .clone()
+                    .map_or("none".to_string(), |e| format!("failed: {e}"))
+            },
+            |u| format!("{u:.1} m/s"),
+        );
+        let f = r
+            .row
+            .frequency_hz
+            .map_or(String::new(), |f| format!(", {f:.1} Hz"));
+        let b = r
+            .bending_frequency_hz
+            .map_or(String::new(), |b| format!(" (bending {b:.1} Hz)"));
+        println!("  {label}, DC {} %: {u}{f}{b}", r.row.dc_percent);
+    }
+    println!("{} boundaries in {:.2} s", s.study.len(), s.wall_time_s);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_are_lists_or_inclusive_ranges() {
+        assert_eq!(parse_vary("a.b=1,0.5").unwrap().values, vec![1.0, 0.5]);
+        assert_eq!(
+            parse_vary("actuator.pwm_frequency_hz=15:40:5")
+                .unwrap()
+                .values,
+            vec![15.0, 20.0, 25.0, 30.0, 35.0, 40.0]
+        );
+        assert_eq!(
+            parse_vary("a.b=1:0:-0.5").unwrap().values,
+            vec![1.0, 0.5, 0.0]
+        );
+        for bad in [
+            "a.b",
+            "=1",
+            "a.b=x",
+            "a.b=1:2",
+            "a.b=1:2:0",
+            "a.b=2:1:1",
+            "a..b=1",
+            "a.b=0:1e9:1",
+        ] {
+            assert!(parse_vary(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn keys_are_set_by_their_dotted_path_with_their_type() {
+        let mut t: toml::Table = "[a]\nx = 1.5\nn = 3\ns = \"t\"\n[[a.list]]\nm = 2.0\n"
+            .parse()
+            .unwrap();
+        set_key(&mut t, "a.x", 2.0).unwrap();
+        set_key(&mut t, "a.n", 4.0).unwrap();
+        set_key(&mut t, "a.new", 0.25).unwrap();
+        set_key(&mut t, "a.list.0.m", 7.0).unwrap();
+        assert_eq!(t["a"]["x"].as_float(), Some(2.0));
+        assert_eq!(t["a"]["n"].as_integer(), Some(4));
+        assert_eq!(t["a"]["new"].as_float(), Some(0.25));
+        assert_eq!(t["a"]["list"][0]["m"].as_float(), Some(7.0));
+        assert!(set_key(&mut t, "a.n", 4.5).is_err());
+        assert!(set_key(&mut t, "a.s", 1.0).is_err());
+        assert!(set_key(&mut t, "b.x", 1.0).is_err());
+        assert!(set_key(&mut t, "a.list.3.m", 1.0).is_err());
+        assert!(set_key(&mut t, "x", 1.0).is_err());
+    }
+}

@@ -1,0 +1,106 @@
+//! `pneuflutter study`: design variants through the real binary (the paper's Fig 8 at DC 0).
+
+mod common;
+use common::*;
+
+/// Fig 8, chordwise tailoring at DC 0: the flutter velocity rises as the rear modulus falls
+/// (E1 = 2E0 − E2 keeps the bending frequency within 2 % of 202 Hz), and the untailored
+/// variant's row is exactly `boundary --dc 0` (the same search).
+#[test]
+fn the_tailoring_study_raises_the_dc0_boundary_and_matches_boundary() {
+    let v = json(&[
+        "study",
+        &example("clamped_fin.toml"),
+        "--vary",
+        "structure.fin.rear_modulus_ratio=1,0.5,0.1",
+        "--dc",
+        "0",
+        "--json",
+    ]);
+    let rows = v["study"].as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    let u: Vec<f64> = rows
+        .iter()
+        .map(|r| r["flutter_velocity_m_s"].as_f64().unwrap())
+        .collect();
+    assert!(u[0] < u[1] && u[1] < u[2], "{u:?}");
+    for (r, e) in rows.iter().zip([1.0, 0.5, 0.1]) {
+        assert_eq!(r["variant"]["structure.fin.rear_modulus_ratio"], e);
+        let b = r["bending_frequency_hz"].as_f64().unwrap();
+        assert!((b - 202.2).abs() < 0.02 * 202.2, "{b}");
+    }
+    let b = json(&[
+        "boundary",
+        &example("clamped_fin.toml"),
+        "--dc",
+        "0",
+        "--json",
+    ]);
+    assert_eq!(
+        b["boundary"][0]["flutter_velocity_m_s"].as_f64(),
+        Some(u[0])
+    );
+}
+
+/// Two keys give their product, the first varying slowest, each row with both values.
+#[test]
+fn two_keys_give_their_product_in_order() {
+    let v = json(&[
+        "study",
+        &example("clamped_fin.toml"),
+        "--vary",
+        "structure.fin.rear_modulus_ratio=1,0.5",
+        "--vary",
+        "flight.altitude_m=6000:8000:2000",
+        "--dc",
+        "0",
+        "--json",
+    ]);
+    let got: Vec<(f64, f64)> = v["study"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            (
+                r["variant"]["structure.fin.rear_modulus_ratio"]
+                    .as_f64()
+                    .unwrap(),
+                r["variant"]["flight.altitude_m"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        got,
+        [(1.0, 6000.0), (1.0, 8000.0), (0.5, 6000.0), (0.5, 8000.0)]
+    );
+}
+
+/// A variant is validated like a model file: the error names the variant and the key; a key
+/// under a missing table or a non-numeric key is refused before anything runs.
+#[test]
+fn variants_are_validated_with_the_key() {
+    let e = failure(&[
+        "study",
+        &example("clamped_fin.toml"),
+        "--vary",
+        "structure.fin.rear_modulus_ratio=5",
+    ]);
+    assert!(
+        e.contains("variant structure.fin.rear_modulus_ratio=5") && e.contains("0.01 to 1.99"),
+        "{e}"
+    );
+    let e = failure(&[
+        "study",
+        &example("clamped_fin.toml"),
+        "--vary",
+        "structure.missile.modes=3",
+    ]);
+    assert!(e.contains("no `structure.missile`"), "{e}");
+    let e = failure(&[
+        "study",
+        &example("clamped_fin.toml"),
+        "--vary",
+        "actuator.gas=1",
+    ]);
+    assert!(e.contains("not a number"), "{e}");
+}
