@@ -24,7 +24,8 @@
 //! same order as the unrolled kernels and the plain loop before — so the results are bit for bit
 //! those of the plain loop at every size (unit test), on any thread count.
 
-use faer::Mat;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 
 use crate::aeroelastic::StateSpace;
 use crate::linalg::LinalgError;
@@ -211,6 +212,18 @@ impl StructuralStepper {
             };
         }
         sized!(2 4 6 8 10 12 14 16 18 20)
+    }
+
+    /// `[Φ; c_pitch Φ; c_rate Φ] X` into `out` ((n + 2) × k) for a block of `k` columns `x`
+    /// (n × k): the free response and its pitch and rate rows of many states at once, by faer's
+    /// matrix product on one thread (a blocked kernel with fused multiply-adds; the sums are
+    /// ordered differently from [`Self::free_with_outputs`], so the results equal its to
+    /// round-off, not bit for bit — for the tangent equations, not the trajectory).
+    pub fn free_block(&self, l: StepLength, x: MatRef<'_, f64>, out: MatMut<'_, f64>) {
+        let tr = self.transition(l);
+        let n = self.n_states();
+        let phi = MatRef::from_column_major_slice_with_stride(&tr.phi, n + 2, n, tr.rows);
+        matmul(out, Accum::Replace, phi, x, 1.0, Par::Seq);
     }
 
     /// `x_next = free + Γ u` (u the held hinge moment, N·m).
@@ -525,6 +538,45 @@ mod tests {
             assert_eq!(bits(&got), bits(&want), "{n} states");
             assert_eq!(got_outputs.0.to_bits(), want_outputs.0.to_bits(), "{n}");
             assert_eq!(got_outputs.1.to_bits(), want_outputs.1.to_bits(), "{n}");
+        }
+    }
+
+    #[test]
+    fn the_block_product_equals_the_column_products_to_round_off() {
+        // Reference: `free_with_outputs` column by column (the trajectory's kernel), for an
+        // unrolled size, an odd one and a blocked one, the full step and a sub-step.
+        for n in [10, 7, 42] {
+            let dofs = n / 2;
+            let ss = StateSpace {
+                a: Mat::from_fn(n, n, |i, j| {
+                    if i < dofs && j == i + dofs {
+                        1.0
+                    } else if i >= dofs {
+                        -1e4 * (1.0 + ((3 * i + 5 * j) % 7) as f64) * if i == j { 1.0 } else { 0.1 }
+                    } else {
+                        0.0
+                    }
+                }),
+                b: Mat::from_fn(n, 1, |i, _| if i >= dofs { 1.0 } else { 0.0 }),
+                c: Mat::from_fn(2, n, |r, j| ((r + 1) * (j + 1)) as f64 * 0.01),
+            };
+            let mut st = StructuralStepper::new(&ss, 1e-4).expect("discretizes");
+            let k = n + 2;
+            let x = Mat::from_fn(n, k, |i, j| ((i * 7 + j * 3) as f64 * 0.37).sin());
+            for l in [StepLength::Full, st.length(0.3e-4).expect("ok")] {
+                let mut out = Mat::zeros(n + 2, k);
+                st.free_block(l, x.as_ref(), out.as_mut());
+                for j in 0..k {
+                    let col: Vec<f64> = (0..n).map(|i| x[(i, j)]).collect();
+                    let mut free = vec![0.0; n];
+                    let (p, r) = st.free_with_outputs(l, &col, &mut free);
+                    let want: Vec<f64> = free.into_iter().chain([p, r]).collect();
+                    let scale = want.iter().fold(1e-300f64, |m, v| m.max(v.abs()));
+                    for (i, w) in want.iter().enumerate() {
+                        assert!((out[(i, j)] - w).abs() <= 1e-13 * scale, "{n} ({i}, {j})");
+                    }
+                }
+            }
         }
     }
 

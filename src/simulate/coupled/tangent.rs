@@ -7,7 +7,8 @@
 //! the scheme is differentiated as it is computed:
 //!
 //! * the structure is linear: `δx⁺ = Φ(τ) δx + Γ(τ) δM̄`, with the pitch and rate rows of
-//!   `[Φ; c Φ]` giving `δθ_free, δθ'_free`;
+//!   `[Φ; c Φ]` giving `δθ_free, δθ'_free` — all `n + 2` columns in one matrix product
+//!   ([`crate::simulate::StructuralStepper::free_block`]);
 //! * each corrector pass's end pitch and rate are `θ_free + (c_θ Γ) M`, so their tangents are
 //!   `δθ_free + (c_θ Γ) δM` (the moment of the previous pass, or the previous piece's for the
 //!   predictor);
@@ -28,9 +29,9 @@
 //! returned, like the finite differences they replace (which straddle them).
 //!
 //! Only for the paper's set-up (isothermal gas, infinite supply, no leak, no friction), the
-//! case of the Floquet criterion. Cost per piece: the `(n + 2)` columns through the
-//! structural product (the same kernel as the state) and one gas step with its 6-column
-//! tangent, against `2(n + 2)` whole runs for the central differences.
+//! case of the Floquet criterion. Cost per piece: one `(n + 2) × n` by `n × (n + 2)` matrix
+//! product and one gas step with its 6-column tangent, against `2(n + 2)` whole runs for the
+//! central differences.
 
 use faer::Mat;
 
@@ -51,11 +52,9 @@ pub struct TangentRun {
 
 /// The tangent columns of the state (column `c` = derivative with respect to `z_start[c]`).
 struct Tangent {
-    m: usize,
-    n2: usize,
-    /// `δx`, `δ(Φ x)` column-major `n2 × m`.
-    dx: Vec<f64>,
-    dfree: Vec<f64>,
+    /// `δx` (`n2 × m`), and `[Φ; c Φ] δx` (`(n2 + 2) × m`).
+    dx: Mat<f64>,
+    dfree: Mat<f64>,
     dgas: [Vec<f64>; 2],
     dguess: Vec<f64>,
     /// `δθ, δθ'` of the carried outputs, and of the free response's.
@@ -115,12 +114,8 @@ impl CoupledSimulation {
         let pitch = |e: &[f64]| self.stepper.pitch_of(e);
         let rate = |e: &[f64]| self.stepper.rate_of(e);
         let mut tg = Tangent {
-            m,
-            n2,
-            dx: (0..n2 * m)
-                .map(|k| if k % n2 == k / n2 { 1.0 } else { 0.0 })
-                .collect(),
-            dfree: vec![0.0; n2 * m],
+            dx: Mat::from_fn(n2, m, |i, c| if i == c { 1.0 } else { 0.0 }),
+            dfree: Mat::zeros(n2 + 2, m),
             dgas: [0, 1].map(|i| (0..m).map(|c| f64::from(u8::from(c == n2 + i))).collect()),
             dguess: vec![0.0; m],
             dth: (0..m).map(|c| col(&pitch, c)).collect(),
@@ -160,10 +155,9 @@ impl CoupledSimulation {
                 let st = &self.stepper;
                 // The piece of `run` (no friction), with the tangent alongside.
                 let (free_pitch, free_rate) = st.free_with_outputs(l, &x, &mut free);
+                st.free_block(l, tg.dx.as_ref(), tg.dfree.as_mut());
                 for c in 0..m {
-                    let r = c * n2..(c + 1) * n2;
-                    (tg.dfp[c], tg.dfr[c]) =
-                        st.free_with_outputs(l, &tg.dx[r.clone()], &mut tg.dfree[r]);
+                    (tg.dfp[c], tg.dfr[c]) = (tg.dfree[(n2, c)], tg.dfree[(n2 + 1, c)]);
                 }
                 let (sp, s) = (st.pitch_per_moment(l), st.rate_per_moment(l));
                 let end_of = |u: f64| (free_pitch + sp * u, free_rate + s * u);
@@ -216,8 +210,12 @@ impl CoupledSimulation {
                 }
                 finite = st.add_input_checked(l, &free, m_p + m_f, &mut next);
                 for c in 0..m {
-                    let r = c * n2..(c + 1) * n2;
-                    st.add_input(l, &tg.dfree[r.clone()], tg.dm[c], &mut tg.dx[r]);
+                    st.add_input(
+                        l,
+                        &tg.dfree.col_as_slice(c)[..n2],
+                        tg.dm[c],
+                        tg.dx.col_as_slice_mut(c),
+                    );
                     tg.dth[c] = tg.dfp[c] + sp * tg.dm[c];
                     tg.dom[c] = tg.dfr[c] + s * tg.dm[c];
                 }
@@ -249,12 +247,11 @@ impl CoupledSimulation {
         }
         let jacobian = Mat::from_fn(m, m, |i, c| {
             if i < n2 {
-                tg.dx[c * tg.n2 + i]
+                tg.dx[(i, c)]
             } else {
                 tg.dgas[i - n2][c]
             }
         });
-        debug_assert_eq!(tg.m, m);
         Ok(Some(TangentRun {
             final_state: x,
             final_gas: gas,
