@@ -310,8 +310,31 @@ fn mat_vec_any(phi: &[f64], rows: usize, x: &[f64], out: &mut [f64]) -> (f64, f6
 
 /// [`mat_vec_any`] by blocks of rows, for `phi` padded to `rows`, a multiple of [`ROW_PAD`]
 /// (module doc): each block's `B` accumulators stay in registers across all the columns.
-#[inline(always)]
+///
+/// Out of line (one call per product, against hundreds of multiply-adds: inlined into the
+/// time marching, its unrolled blocks took the inlining budget the gas step's small helpers
+/// need, +2.7 % instructions at 10 states), in an AVX copy chosen at run time like the time
+/// marching's (the same operations in the same order, so the same bits).
+#[inline(never)]
 fn mat_vec_blocked(phi: &[f64], rows: usize, x: &[f64], out: &mut [f64]) -> (f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: `mat_vec_blocked_avx` only requires AVX, which the CPU has (checked above).
+        return unsafe { mat_vec_blocked_avx(phi, rows, x, out) };
+    }
+    mat_vec_blocked_portable(phi, rows, x, out)
+}
+
+/// [`mat_vec_blocked_portable`] compiled with AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn mat_vec_blocked_avx(phi: &[f64], rows: usize, x: &[f64], out: &mut [f64]) -> (f64, f64) {
+    mat_vec_blocked_portable(phi, rows, x, out)
+}
+
+/// [`mat_vec_blocked`] for the baseline target.
+#[inline(always)]
+fn mat_vec_blocked_portable(phi: &[f64], rows: usize, x: &[f64], out: &mut [f64]) -> (f64, f64) {
     let n = out.len();
     debug_assert!(rows >= n + 2 && rows.is_multiple_of(ROW_PAD) && phi.len() >= rows * x.len());
     let phi = &phi[..rows * x.len()];
