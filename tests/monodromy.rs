@@ -237,3 +237,84 @@ fn exact_monodromy_multipliers_equal_the_finite_difference_ones_near_the_boundar
     // The orbit's own analysis (differences at 1e-6) is what was reproduced.
     assert!((point.largest_modulus - re.largest_modulus).abs() < 5e-7);
 }
+
+#[test]
+fn the_tangent_follows_two_corrector_passes_and_delayed_valves() {
+    // Reference: central differences (relative step 1e-5 of block scales) of `run` over one
+    // cycle, from a state 0.3 s into the run, at 500 m/s DC 40 %: with two corrector passes
+    // (the tangent chains the passes' moments), and with valve opening and closing delays (the
+    // switches still at clock-fixed instants: no saltation term, which would show here as a
+    // mismatch of the gas columns). Scaled entries to 2e-8 of the largest (measured 1e-9).
+    let (sys, options) = clamped_fin();
+    let mut two = options.clone();
+    two.corrections = 2;
+    let mut delays = options.clone();
+    delays.pneumatic.valve_opening_delay_s = 2.3e-3;
+    delays.pneumatic.valve_closing_delay_s = 3.1e-3;
+    for (label, o) in [("two passes", two), ("valve delays", delays)] {
+        let mut sim = setup(
+            &sys,
+            500.0,
+            &DutyCommand::Step(0.4),
+            SimulationOptions {
+                duration_s: 0.3,
+                ..o
+            },
+        )
+        .expect("set-up");
+        assert!(sim.has_tangent(), "{label}");
+        let warm = sim.run().expect("runs");
+        let n2 = warm.final_state.len();
+        let period = 0.04;
+        let mut z = warm.final_state.clone();
+        z.extend_from_slice(&warm.final_gas.gas_mass_kg);
+        let block = |r: std::ops::Range<usize>| z[r].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let (d, v) = (block(0..n2 / 2), block(n2 / 2..n2));
+        let scales: Vec<f64> = (0..n2 + 2)
+            .map(|i| {
+                if i < n2 / 2 {
+                    d
+                } else if i < n2 {
+                    v
+                } else {
+                    z[i]
+                }
+            })
+            .collect();
+        let template = warm.final_gas;
+        let mut map_sim = sim.clone();
+        let map = |x: &[f64], out: &mut [f64]| -> Result<(), String> {
+            let mut g = template;
+            g.gas_mass_kg = [x[n2], x[n2 + 1]];
+            map_sim
+                .restart_from(x[..n2].to_vec(), g, period)
+                .map_err(|e| e.to_string())?;
+            let r = map_sim.run().map_err(|e| e.to_string())?;
+            out[..n2].copy_from_slice(&r.final_state);
+            out[n2..].copy_from_slice(&r.final_gas.gas_mass_kg);
+            Ok(())
+        };
+        let fd = monodromy(map, &z, &scales, 1e-5).expect("monodromy");
+        let mut t = sim.clone();
+        t.restart_from(warm.final_state.clone(), warm.final_gas, period)
+            .expect("ok");
+        let exact = t
+            .run_with_tangent()
+            .expect("runs")
+            .expect("inside")
+            .jacobian;
+        let (mut worst, mut norm) = (0.0f64, 0.0f64);
+        for i in 0..n2 + 2 {
+            for j in 0..n2 + 2 {
+                let s = scales[j] / scales[i];
+                worst = worst.max(((exact[(i, j)] - fd[(i, j)]) * s).abs());
+                norm = norm.max((fd[(i, j)] * s).abs());
+            }
+        }
+        println!(
+            "{label}: scaled entries differ by {:.1e} of the largest",
+            worst / norm
+        );
+        assert!(worst < 2e-8 * norm, "{label}: {:e}", worst / norm);
+    }
+}
