@@ -155,9 +155,9 @@ pub fn run(a: Args) -> Result<()> {
     let (structure, _) = build_structure(&model, a.pitch_stiffness)
         .with_context(|| format!("{}: cannot compute the modes", a.model.display()))?;
     let modes = &structure.modal().modes;
-    let missile = match &structure {
-        BuiltStructure::Missile(m) => Some(m.layout),
-        _ => None,
+    let (missile, dofs) = match &structure {
+        BuiltStructure::Missile(m) => (Some(m.layout), m.n_dofs),
+        _ => (None, 0),
     };
     let summary = ModesSummary {
         model: &model.name,
@@ -176,7 +176,7 @@ pub fn run(a: Args) -> Result<()> {
         print_modes(&model.name, modes);
         if let Some(l) = missile {
             println!(
-                "  half model: {:.3} kg, centre of mass at {:.4} m, pitch inertia {:.4} kg·m²; hinge at {:.4} m, actuator backup at {:.4} m",
+                "  half model ({dofs} DOFs): {:.3} kg, centre of mass at {:.4} m, pitch inertia {:.4} kg·m²; hinge at {:.4} m, actuator backup at {:.4} m",
                 l.half_model_mass_kg,
                 l.center_of_mass_station_m,
                 l.half_model_pitch_inertia_kg_m2,
