@@ -541,6 +541,44 @@ impl AeroelasticSystem {
     }
 }
 
+impl AeroelasticSystem {
+    /// The piston-theory lift of the (movable) fin held in the steady deformation `xi` (modal
+    /// coordinates) at `velocity_m_s`, N: `L = ∫ Δp_up dA = −2 n_f q c_s ∫ Σ_j ξ_j ∂φ_j/∂x dA`
+    /// over the fin's panel grid (§4; the paper's Fig 9 "commanded lift"). `None` for
+    /// aerodynamics other than piston theory, or with the thickness correction (whose slope
+    /// field is not kept).
+    pub fn fin_lift_n(&self, velocity_m_s: f64, xi: &[f64]) -> Result<Option<f64>, SystemError> {
+        let SystemAero::Piston {
+            grid,
+            integrals,
+            theory,
+            ..
+        } = &self.aero
+        else {
+            return Ok(None);
+        };
+        if integrals.thickness.is_some() {
+            return Ok(None);
+        }
+        let Some(shapes) = self.structure.shapes() else {
+            return Ok(None);
+        };
+        let (mach, flight) = self.flight_point(velocity_m_s);
+        let c = crate::aero::piston::coefficients(*theory, mach)?;
+        let n = shapes.n_modes().min(xi.len());
+        let (mut w, mut slope) = (vec![0.0; shapes.n_modes()], vec![0.0; shapes.n_modes()]);
+        let mut integral = 0.0;
+        for p in &grid.points {
+            shapes.eval(p.x_m, p.y_m, &mut w, &mut slope);
+            integral += p.weight_m2 * (0..n).map(|j| xi[j] * slope[j]).sum::<f64>();
+        }
+        let faces = if self.model.aero.faces == 1 { 1.0 } else { 2.0 };
+        Ok(Some(
+            -2.0 * faces * flight.dynamic_pressure_pa * c.stiffness * integral,
+        ))
+    }
+}
+
 /// Nodal deflections of every mode on the structural mesh (for output).
 pub struct NodalShapes {
     pub nodes: Vec<[f64; 2]>,
@@ -566,5 +604,33 @@ impl BuiltStructure {
             nodes: shapes.mesh().nodes.clone(),
             w: (0..n).map(|j| shapes.nodal_w(j)).collect(),
         }
+    }
+}
+
+#[cfg(test)]
+mod lift_tests {
+    use super::*;
+
+    /// The clamped fin held at a rigid pitch θ gets the flat plate's piston-theory lift
+    /// `L = (4 q / M) A θ` (two faces, first order; Ashley & Zartarian 1956).
+    #[test]
+    fn a_rigidly_pitched_fin_gets_the_flat_plate_lift() {
+        let path = std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/examples/clamped_fin.toml"
+        ));
+        let model = crate::model::load(path).unwrap();
+        let sys = AeroelasticSystem::build(&model, Some(0.0)).unwrap();
+        let r0 = sys.modal().relative_pitch[0];
+        assert_eq!(sys.modal().modes[0].description, "fin rigid pitch");
+        let theta = 0.01;
+        let mut xi = vec![0.0; sys.modal().n_modes()];
+        xi[0] = theta / r0;
+        let u = 500.0;
+        let lift = sys.fin_lift_n(u, &xi).unwrap().unwrap();
+        let (mach, flight) = sys.flight_point(u);
+        let area = 0.10 * 0.104488;
+        let exact = 4.0 * flight.dynamic_pressure_pa / mach * area * theta;
+        assert!((lift - exact).abs() < 1e-9 * exact, "{lift} vs {exact}");
     }
 }

@@ -104,3 +104,30 @@ fn variants_are_validated_with_the_key() {
     ]);
     assert!(e.contains("not a number"), "{e}");
 }
+
+/// Fig 9, commanded lift: the tailored fin (E2/E0 = 0.1) flutters 5-15 % faster than the
+/// uniform one at DC 20 and 40 % and lifts at least as much at its boundary (the paper: "up to
+/// about 10 %" without loss of manoeuvrability); the lift grows with the DC. The lift column is
+/// the piston-theory lift of the mean deformation (checked against the flat plate's
+/// `4 q A θ / M` in `system::lift_tests`).
+#[test]
+fn the_lift_study_shows_the_tailored_gain_without_loss_of_lift() {
+    let v = json(&[
+        "study",
+        &example("clamped_fin.toml"),
+        "--vary",
+        "structure.fin.rear_modulus_ratio=1,0.1",
+        "--dc",
+        "20,40",
+        "--json",
+    ]);
+    let rows = v["study"].as_array().unwrap();
+    let get = |i: usize, k: &str| rows[i][k].as_f64().unwrap();
+    for dc in 0..2 {
+        let (u1, l1) = (get(dc, "flutter_velocity_m_s"), get(dc, "lift_n"));
+        let (u2, l2) = (get(2 + dc, "flutter_velocity_m_s"), get(2 + dc, "lift_n"));
+        assert!(u2 > 1.05 * u1 && u2 < 1.15 * u1, "{u1} → {u2} m/s");
+        assert!(l1 > 0.0 && l2 >= l1, "lift {l1} → {l2} N");
+    }
+    assert!(get(1, "lift_n") > get(0, "lift_n"));
+}

@@ -11,7 +11,9 @@
 //! equilibrium), in parallel with a progress bar; a failed search is a row with its reason, and
 //! the command then exits 1 after writing the table. Each row carries the variant's fin bending
 //! frequency (the movable fin's first bending on a missile, the first bending otherwise), so a
-//! stiffness-tailoring study shows whether it kept the bending frequency (Fig 8).
+//! stiffness-tailoring study shows whether it kept the bending frequency (Fig 8), and the fin's
+//! lift in its mean deformation at the boundary's stable end (Fig 9: the commanded lift against
+//! the flutter velocity; a run at that velocity and DC, its last PWM cycle averaged).
 
 use std::path::PathBuf;
 
@@ -20,6 +22,7 @@ use pneuflutter::model::limits::num;
 use pneuflutter::model::parse;
 use pneuflutter::report::plot::Plot;
 use pneuflutter::report::{write_atomic, write_json};
+use pneuflutter::simulate::{DutyCommand, SimulationOptions, options_for_model, simulate};
 use pneuflutter::system::AeroelasticSystem;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -167,6 +170,35 @@ struct StudyRow {
     #[serde(flatten)]
     row: Row,
     bending_frequency_hz: Option<f64>,
+    /// The fin's piston-theory lift in its mean deformation over the last PWM cycle of a run at
+    /// the boundary's stable end, N (the paper's Fig 9 "commanded lift").
+    lift_n: Option<f64>,
+}
+
+/// The fin's lift at the stable end of a boundary (see [`StudyRow::lift_n`]).
+fn lift_at_boundary(sys: &AeroelasticSystem, row: &Row) -> Option<f64> {
+    let u = row.last_stable_m_s.or(row.flutter_velocity_m_s)?;
+    if row.dc_percent == 0.0 {
+        return Some(0.0);
+    }
+    let options = SimulationOptions {
+        friction: row.friction,
+        ..options_for_model(&sys.model)
+    };
+    let r = simulate(sys, u, &DutyCommand::Step(row.dc_percent / 100.0), options).ok()?;
+    if r.stop.stopped() {
+        return None;
+    }
+    let h = &r.history;
+    let period = 1.0 / sys.model.actuator?.pwm_frequency_hz;
+    let t_end = *h.time_s.last()?;
+    let from = h.time_s.partition_point(|&t| t < t_end - period);
+    let xi: Vec<f64> = h
+        .modal
+        .iter()
+        .map(|m| m[from..].iter().sum::<f64>() / (m.len() - from).max(1) as f64)
+        .collect();
+    sys.fin_lift_n(u, &xi).ok().flatten()
 }
 
 #[derive(Serialize)]
@@ -280,12 +312,18 @@ pub fn run(a: Args) -> Result<()> {
         .par_iter()
         .map(|&(v, dc)| {
             let (values, _, model) = &variants[v];
-            let (row, bending) = match &systems[v] {
-                Ok(sys) => (
-                    boundary_row(sys, dc, a.criterion, friction, &Search::of_model(model)),
-                    bending_hz(sys),
+            let (row, bending, lift) = match &systems[v] {
+                Ok(sys) => {
+                    let row =
+                        boundary_row(sys, dc, a.criterion, friction, &Search::of_model(model));
+                    let lift = lift_at_boundary(sys, &row);
+                    (row, bending_hz(sys), lift)
+                }
+                Err(e) => (
+                    super::boundary::failed_row(dc, friction, e, true),
+                    None,
+                    None,
                 ),
-                Err(e) => (super::boundary::failed_row(dc, friction, e, true), None),
             };
             bar.inc(1);
             let mut variant = serde_json::Map::new();
@@ -296,6 +334,7 @@ pub fn run(a: Args) -> Result<()> {
                 variant,
                 row,
                 bending_frequency_hz: bending,
+                lift_n: lift,
             }
         })
         .collect();
@@ -337,7 +376,7 @@ fn write_outputs(dir: &std::path::Path, s: &Summary, varies: &[Vary], dcs: &[f64
         csv.push_str(&v.key);
         csv.push(',');
     }
-    csv.push_str("dc_percent,friction,flutter_velocity_m_s,frequency_hz,bending_frequency_hz,response_at_boundary,error\n");
+    csv.push_str("dc_percent,friction,flutter_velocity_m_s,frequency_hz,bending_frequency_hz,lift_n,response_at_boundary,error\n");
     for r in s.study {
         for v in varies {
             let x = r.variant[&v.key].as_f64().unwrap_or(f64::NAN);
@@ -348,12 +387,13 @@ fn write_outputs(dir: &std::path::Path, s: &Summary, varies: &[Vary], dcs: &[f64
                 .map_or(String::new(), |t| format!("\"{}\"", t.replace('"', "'")))
         };
         csv.push_str(&format!(
-            "{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{}\n",
             r.row.dc_percent,
             r.row.friction,
             opt(r.row.flutter_velocity_m_s),
             opt(r.row.frequency_hz),
             opt(r.bending_frequency_hz),
+            opt(r.lift_n),
             quote(&r.row.response_at_boundary),
             quote(&r.row.error)
         ));
@@ -451,7 +491,10 @@ fn print_human(s: &Summary, varies: &[Vary]) {
         let b = r
             .bending_frequency_hz
             .map_or(String::new(), |b| format!(" (bending {b:.1} Hz)"));
-        println!("  {label}, DC {} %: {u}{f}{b}", r.row.dc_percent);
+        let l = r
+            .lift_n
+            .map_or(String::new(), |l| format!(", lift {l:.1} N"));
+        println!("  {label}, DC {} %: {u}{f}{l}{b}", r.row.dc_percent);
     }
     println!("{} boundaries in {:.2} s", s.study.len(), s.wall_time_s);
 }
