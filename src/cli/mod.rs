@@ -10,6 +10,7 @@ use pneuflutter::model::limits::{
 
 mod atmosphere;
 mod boundary;
+mod envelope;
 mod equivalent;
 mod export;
 mod flutter;
@@ -45,6 +46,8 @@ enum Command {
     Equivalent(equivalent::Args),
     /// The nonlinear flutter boundary over design variants: any numeric model key, varied.
     Study(study::Args),
+    /// The flutter keep-out map: the nonlinear boundary over altitude × duty cycle.
+    Envelope(envelope::Args),
     /// Modal matrices, Q^R/Q^I, A, B, C, Phi, Gamma as CSV and .npy with index.json.
     Export(export::Args),
     /// The standard atmosphere (US-1976) at a geometric altitude.
@@ -68,6 +71,7 @@ pub fn run() -> Result<()> {
         Command::Boundary(a) => boundary::run(a),
         Command::Equivalent(a) => equivalent::run(a),
         Command::Study(a) => study::run(a),
+        Command::Envelope(a) => envelope::run(a),
     }
 }
 

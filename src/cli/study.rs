@@ -53,6 +53,12 @@ pub struct Args {
     /// No friction (the default).
     #[arg(long, overrides_with = "friction")]
     pub no_friction: bool,
+    /// First velocity of each search, m/s (default: the model's velocity_min_m_s).
+    #[arg(long)]
+    pub velocity_start: Option<f64>,
+    /// Last velocity of each coarse search, m/s (default: the model's velocity_max_m_s).
+    #[arg(long)]
+    pub velocity_max: Option<f64>,
     /// Print the JSON summary on stdout (nothing else).
     #[arg(long)]
     pub json: bool,
@@ -120,7 +126,7 @@ fn parse_vary(s: &str) -> Result<Vary> {
 
 /// Set the dotted `key` of a parsed model file to `value` (an integer where the file has one or
 /// the value is integral and the key is new).
-fn set_key(table: &mut toml::Table, key: &str, value: f64) -> Result<()> {
+pub(crate) fn set_key(table: &mut toml::Table, key: &str, value: f64) -> Result<()> {
     let parts: Vec<&str> = key.split('.').collect();
     let (last, path) = parts.split_last().expect("a key has a segment");
     let mut here: &mut toml::Value = table
@@ -161,6 +167,30 @@ fn set_key(table: &mut toml::Table, key: &str, value: f64) -> Result<()> {
     };
     slot.insert((*last).to_string(), new);
     Ok(())
+}
+
+/// The model of an edited model file `t` (the variant `label` of `path`), validated like a
+/// model file; a syntax error names the key, not a line of the rewritten text.
+pub(crate) fn variant_model(
+    t: &toml::Table,
+    path: &std::path::Path,
+    label: &str,
+) -> Result<pneuflutter::model::Model> {
+    let edited = toml::to_string(t).context("cannot write the variant")?;
+    parse(&edited, path).map_err(|e| match e {
+        // A syntax error's line and column are the variant's text, not the user's file.
+        pneuflutter::model::ModelError::Syntax { file, message } => {
+            let message = message
+                .split_once("): ")
+                .filter(|(head, _)| head.starts_with("line "))
+                .map_or(message.clone(), |(head, rest)| {
+                    let key = head.split_once("(key ").map_or("", |(_, k)| k);
+                    format!("key {key}: {rest}")
+                });
+            anyhow::anyhow!("{}: variant {label}: {message}", file.display())
+        }
+        other => anyhow::Error::from(other).context(format!("variant {label}")),
+    })
 }
 
 /// One row: the variant, its boundary at one DC, and its bending frequency.
@@ -277,24 +307,25 @@ pub fn run(a: Args) -> Result<()> {
             .map(|(v, x)| format!("{}={}", v.key, num(*x)))
             .collect::<Vec<_>>()
             .join(", ");
-        let edited = toml::to_string(&t).context("cannot write the variant")?;
-        let model = parse(&edited, &a.model).map_err(|e| match e {
-            // A syntax error's line and column are the variant's text, not the user's file.
-            pneuflutter::model::ModelError::Syntax { file, message } => {
-                let message = message
-                    .split_once("): ")
-                    .filter(|(head, _)| head.starts_with("line "))
-                    .map_or(message.clone(), |(head, rest)| {
-                        let key = head.split_once("(key ").map_or("", |(_, k)| k);
-                        format!("key {key}: {rest}")
-                    });
-                anyhow::anyhow!("{}: variant {label}: {message}", file.display())
-            }
-            other => anyhow::Error::from(other).context(format!("variant {label}")),
-        })?;
+        let model = variant_model(&t, &a.model, &label)?;
         variants.push((values, label, model));
     }
 
+    // The search range: the model's, or the flags' (checked against every variant's model).
+    let search = |m: &pneuflutter::model::Model| {
+        let mut s = Search::of_model(m);
+        s.start_m_s = a.velocity_start.unwrap_or(s.start_m_s);
+        s.max_m_s = a.velocity_max.unwrap_or(s.max_m_s);
+        s
+    };
+    for m in variants.iter().map(|v| &v.2) {
+        let s = search(m);
+        super::check_sweep(
+            (s.start_m_s, s.max_m_s),
+            (s.coarse_m_s, s.fine_m_s, s.tolerance_m_s),
+            m,
+        )?;
+    }
     let bar = super::boundary::progress(n_variants * dcs.len(), a.json, "boundaries");
     bar.set_message(format!("{:?} study", a.criterion).to_lowercase());
     let clock = std::time::Instant::now();
@@ -314,8 +345,7 @@ pub fn run(a: Args) -> Result<()> {
             let (values, _, model) = &variants[v];
             let (row, bending, lift) = match &systems[v] {
                 Ok(sys) => {
-                    let row =
-                        boundary_row(sys, dc, a.criterion, friction, &Search::of_model(model));
+                    let row = boundary_row(sys, dc, a.criterion, friction, &search(model));
                     let lift = lift_at_boundary(sys, &row);
                     (row, bending_hz(sys), lift)
                 }
@@ -494,7 +524,11 @@ fn print_human(s: &Summary, varies: &[Vary]) {
         let l = r
             .lift_n
             .map_or(String::new(), |l| format!(", lift {l:.1} N"));
-        println!("  {label}, DC {} %: {u}{f}{l}{b}", r.row.dc_percent);
+        println!(
+            "  {label}, DC {} %: {u}{f}{l}{b}{}",
+            r.row.dc_percent,
+            super::boundary::row_note(&r.row)
+        );
     }
     println!("{} boundaries in {:.2} s", s.study.len(), s.wall_time_s);
 }
