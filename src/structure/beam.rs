@@ -47,15 +47,43 @@ pub struct BeamModes {
     pub shapes: BeamModeShapes,
 }
 
-/// Beam mode shapes: Hermite interpolation of nodal `(w, ∂w/∂x)`; independent of y. Points
-/// outside `[0, L]` are clamped to the nearest end.
+/// Beam mode shapes: Hermite interpolation of nodal `(w, ∂w/∂x)` between the beam's nodes (any
+/// spacing: a uniform beam, a missile body with a node at every station); independent of y.
+/// Points outside the beam are clamped to its ends.
 #[derive(Debug, Clone)]
 pub struct BeamModeShapes {
-    length_m: f64,
-    n_elements: usize,
+    nodes: Vec<f64>,
     n_modes: usize,
-    /// Full vectors, `2 n_nodes × n_modes`.
+    /// Full body vectors, `2 n_nodes × n_modes`.
     full: Mat<f64>,
+}
+
+impl BeamModeShapes {
+    pub fn new(nodes: Vec<f64>, full: Mat<f64>) -> Self {
+        debug_assert_eq!(full.nrows(), BEAM_DOFS_PER_NODE * nodes.len());
+        Self {
+            n_modes: full.ncols(),
+            nodes,
+            full,
+        }
+    }
+
+    /// Node stations, m.
+    pub fn nodes(&self) -> &[f64] {
+        &self.nodes
+    }
+
+    /// Nodal deflection `w` of mode j at every node, m per unit generalized coordinate.
+    pub fn nodal_w(&self, j: usize) -> Vec<f64> {
+        (0..self.nodes.len())
+            .map(|n| self.full[(BEAM_DOFS_PER_NODE * n, j)])
+            .collect()
+    }
+
+    /// Nose-up rotation `θ_b = −∂w/∂x` of mode j at node n, rad per unit coordinate.
+    pub fn nodal_pitch(&self, n: usize, j: usize) -> f64 {
+        -self.full[(BEAM_DOFS_PER_NODE * n + 1, j)]
+    }
 }
 
 impl ModeShapeField for BeamModeShapes {
@@ -64,10 +92,11 @@ impl ModeShapeField for BeamModeShapes {
     }
 
     fn eval(&self, x_m: f64, _y_m: f64, w: &mut [f64], slope: &mut [f64]) {
-        let le = self.length_m / self.n_elements as f64;
-        let x = x_m.clamp(0.0, self.length_m);
-        let e = ((x / le) as usize).min(self.n_elements - 1);
-        let (n, dn) = hermite((x - e as f64 * le) / le, le);
+        let nodes = &self.nodes;
+        let x = x_m.clamp(nodes[0], nodes[nodes.len() - 1]);
+        let e = nodes.partition_point(|&v| v <= x).clamp(1, nodes.len() - 1) - 1;
+        let le = nodes[e + 1] - nodes[e];
+        let (n, dn) = hermite((x - nodes[e]) / le, le);
         for j in 0..self.n_modes {
             let (mut wj, mut sj) = (0.0, 0.0);
             for a in 0..4 {
@@ -194,12 +223,7 @@ impl BeamStructure {
         )?;
         Ok(BeamModes {
             modal,
-            shapes: BeamModeShapes {
-                length_m: l,
-                n_elements: ne,
-                n_modes: self.n_modes,
-                full,
-            },
+            shapes: BeamModeShapes::new(x, full),
         })
     }
 }

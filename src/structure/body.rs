@@ -13,8 +13,6 @@
 use faer::Mat;
 
 use crate::structure::assembly::{BEAM_DOFS_PER_NODE, assemble_beam};
-use crate::structure::fem::beam::hermite;
-use crate::structure::modal::ModeShapeField;
 
 /// A point mass on the body axis.
 #[derive(Debug, Clone, PartialEq)]
@@ -162,68 +160,6 @@ impl BodyBeam {
             }
         };
         2.0 * std::f64::consts::PI * self.radius_at(x_m) * dr
-    }
-}
-
-/// Body mode shapes: Hermite interpolation of nodal `(w, ∂w/∂x)` between the body nodes;
-/// independent of y. Points outside the body are clamped to its ends.
-#[derive(Debug, Clone)]
-pub struct BodyModeShapes {
-    nodes: Vec<f64>,
-    n_modes: usize,
-    /// Full body vectors, `2 n_nodes × n_modes`.
-    full: Mat<f64>,
-}
-
-impl BodyModeShapes {
-    pub fn new(nodes: Vec<f64>, full: Mat<f64>) -> Self {
-        debug_assert_eq!(full.nrows(), BEAM_DOFS_PER_NODE * nodes.len());
-        Self {
-            n_modes: full.ncols(),
-            nodes,
-            full,
-        }
-    }
-
-    /// Node stations, m.
-    pub fn nodes(&self) -> &[f64] {
-        &self.nodes
-    }
-
-    /// Nodal deflection `w` of mode j at every node, m per unit generalized coordinate.
-    pub fn nodal_w(&self, j: usize) -> Vec<f64> {
-        (0..self.nodes.len())
-            .map(|n| self.full[(BEAM_DOFS_PER_NODE * n, j)])
-            .collect()
-    }
-
-    /// Nose-up rotation `θ_b = −∂w/∂x` of mode j at node n, rad per unit coordinate.
-    pub fn nodal_pitch(&self, n: usize, j: usize) -> f64 {
-        -self.full[(BEAM_DOFS_PER_NODE * n + 1, j)]
-    }
-}
-
-impl ModeShapeField for BodyModeShapes {
-    fn n_modes(&self) -> usize {
-        self.n_modes
-    }
-
-    fn eval(&self, x_m: f64, _y_m: f64, w: &mut [f64], slope: &mut [f64]) {
-        let nodes = &self.nodes;
-        let x = x_m.clamp(nodes[0], nodes[nodes.len() - 1]);
-        let e = nodes.partition_point(|&v| v <= x).clamp(1, nodes.len() - 1) - 1;
-        let le = nodes[e + 1] - nodes[e];
-        let (n, dn) = hermite((x - nodes[e]) / le, le);
-        for j in 0..self.n_modes {
-            let (mut wj, mut sj) = (0.0, 0.0);
-            for a in 0..4 {
-                let u = self.full[(BEAM_DOFS_PER_NODE * e + a, j)];
-                wj += n[a] * u;
-                sj += dn[a] * u;
-            }
-            w[j] = wj;
-            slope[j] = sj;
-        }
     }
 }
 

@@ -38,7 +38,8 @@
 use faer::Mat;
 
 use crate::structure::assembly::{BEAM_DOFS_PER_NODE, PLATE_DOFS_PER_NODE, assemble_plate};
-use crate::structure::body::{BodyBeam, BodyModeShapes};
+use crate::structure::beam::BeamModeShapes;
+use crate::structure::body::BodyBeam;
 use crate::structure::constraints::DofTransformBuilder;
 use crate::structure::describe::{FinShapeClass, check_resolution, fin_shape_class, sign_changes};
 use crate::structure::eigen::{RigidShape, column, lowest_modes, m_correlation};
@@ -99,7 +100,7 @@ pub struct MissileLayout {
 #[derive(Debug, Clone)]
 pub struct MissileModes {
     pub modal: ModalModel,
-    pub body: BodyModeShapes,
+    pub body: BeamModeShapes,
     /// Movable-fin shapes in fin coordinates (x from its root leading edge).
     pub movable: PlateModeShapes,
     pub fixed: Option<PlateModeShapes>,
@@ -422,7 +423,7 @@ impl MissileStructure {
             .map(|j| inner(&column(&set.vectors, j), &pitch_cg) / pitch_inertia)
             .collect();
         let body_rows = Mat::from_fn(n_body, n, |i, j| full[(parts.body + i, j)]);
-        let body = BodyModeShapes::new(nodes.clone(), body_rows);
+        let body = BeamModeShapes::new(nodes.clone(), body_rows);
         let movable = PlateModeShapes::from_full_vectors(
             mov_mesh,
             &Mat::from_fn(km.nrows(), n, |i, j| full[(parts.movable + i, j)]),
