@@ -57,6 +57,15 @@ pub struct StateSpace {
 /// null (rows equilibrated; an exact rigid-body invariance sits at round-off, 1e-16).
 const NEUTRAL_TOLERANCE: f64 = 1e-10;
 
+/// `z ← z − Σ_w (w·z) w`: `z` taken off the span of the orthonormal `basis`, one vector after
+/// the other (modified Gram–Schmidt; components beyond the shorter length are left alone).
+pub fn project_off(basis: &[Vec<f64>], z: &mut [f64]) {
+    for w in basis {
+        let c: f64 = w.iter().zip(z.iter()).map(|(a, b)| a * b).sum();
+        z.iter_mut().zip(w).for_each(|(x, a)| *x -= c * a);
+    }
+}
+
 impl StateSpace {
     /// The neutral translations of the state: the largest subspace `W` that the outputs do not
     /// see (`C w = 0`) and that `A` maps into itself nilpotently (`A W ⊂ W`, eigenvalue 0), as
@@ -124,10 +133,7 @@ impl StateSpace {
                 break;
             }
             for mut f in found {
-                for w in &basis {
-                    let c: f64 = f.iter().zip(w).map(|(a, b)| a * b).sum();
-                    f.iter_mut().zip(w).for_each(|(a, b)| *a -= c * b);
-                }
+                project_off(&basis, &mut f);
                 let n = f.iter().map(|a| a * a).sum::<f64>().sqrt();
                 if n > 0.5 {
                     f.iter_mut().for_each(|a| *a /= n);

@@ -24,6 +24,7 @@ use serde::Serialize;
 
 use super::bisect::{Sample, bracket_and_bisect};
 use super::frequency::dominant_frequency_hz;
+use crate::aeroelastic::project_off;
 use crate::simulate::classify::sample_at;
 use crate::simulate::{
     DutyCommand, Response, SimulationError, SimulationOptions, SimulationResult, simulate,
@@ -211,10 +212,7 @@ pub fn perturbation_damping(
     let mut span: Vec<Vec<f64>> = Vec::new();
     for w in &neutral {
         let mut d = w[..n_modes].to_vec();
-        for q in &span {
-            let c: f64 = d.iter().zip(q).map(|(a, b)| a * b).sum();
-            d.iter_mut().zip(q).for_each(|(a, b)| *a -= c * b);
-        }
+        project_off(&span, &mut d);
         let norm = d.iter().map(|a| a * a).sum::<f64>().sqrt();
         if norm > 1e-6 {
             d.iter_mut().for_each(|a| *a /= norm);
@@ -222,11 +220,12 @@ pub fn perturbation_damping(
         }
     }
     // Strobe by strobe: each is one vector over the modes (channel-major storage).
-    #[allow(clippy::needless_range_loop)]
-    for k in 0..=cycles {
-        for q in &span {
-            let c: f64 = (0..n_modes).map(|j| q[j] * strobed[j][k]).sum();
-            (0..n_modes).for_each(|j| strobed[j][k] -= c * q[j]);
+    if !span.is_empty() {
+        let mut strobe = vec![0.0; n_modes];
+        for k in 0..=cycles {
+            strobe.iter_mut().zip(&strobed).for_each(|(s, c)| *s = c[k]);
+            project_off(&span, &mut strobe);
+            strobed.iter_mut().zip(&strobe).for_each(|(c, s)| c[k] = *s);
         }
     }
     let largest = strobed.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));

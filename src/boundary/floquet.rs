@@ -23,6 +23,7 @@ use serde::Serialize;
 
 use super::bisect::{Sample, bracket_and_bisect};
 use super::frequency::dominant_frequency_hz;
+use crate::aeroelastic::project_off;
 use crate::pneumatic::ActuatorState;
 use crate::simulate::classify::sample_at;
 use crate::simulate::{DutyCommand, Response, SimulationError, SimulationOptions, setup};
@@ -236,12 +237,7 @@ pub fn floquet_at(
     // projection off them, so the orbit is the fixed point of the quotient map and the
     // translations give multipliers 0 instead of a singular Newton step.
     let neutral = sys.time_state_space(u)?.neutral_directions();
-    let project = |z: &mut [f64]| {
-        for v in &neutral {
-            let c: f64 = v.iter().zip(z.iter()).map(|(a, b)| a * b).sum();
-            z.iter_mut().zip(v).for_each(|(x, a)| *x -= c * a);
-        }
-    };
+    let project = |z: &mut [f64]| project_off(&neutral, z);
     project(&mut z0[..n2]);
     let block_max = |r: std::ops::Range<usize>| z0[r].iter().fold(0.0f64, |m, v| m.max(v.abs()));
     // Displacements ξ (and aerodynamic lag states, in the units of ξ) then rates ξ'.
