@@ -324,7 +324,7 @@ pub(crate) fn row_note(r: &Row) -> String {
 }
 
 /// A row without an answer: its search failed, or found no stable velocity below instability.
-pub(crate) fn unresolved(r: &Row) -> bool {
+fn unresolved(r: &Row) -> bool {
     r.error.is_some() || r.at_sweep_start
 }
 
@@ -759,12 +759,21 @@ pub fn run(a: Args) -> Result<()> {
     } else {
         print_human(&rows, wall);
     }
-    let failed = rows.iter().filter(|r| unresolved(r)).count();
+    all_resolved(&a.model, rows.iter())
+}
+
+/// Exit status of a command that wrote its table: an error when any row is unresolved (a
+/// failed search, or unstable from the first velocity analysed), after the table is out.
+pub(crate) fn all_resolved<'a>(
+    model: &Path,
+    rows: impl ExactSizeIterator<Item = &'a Row>,
+) -> Result<()> {
+    let total = rows.len();
+    let failed = rows.filter(|r| unresolved(r)).count();
     if failed > 0 {
         anyhow::bail!(
-            "{}: {failed} of {} boundaries unresolved (a failed search, or unstable from the first velocity analysed); the table has the reason per row",
-            a.model.display(),
-            rows.len()
+            "{}: {failed} of {total} boundaries unresolved (a failed search, or unstable from the first velocity analysed); the table has the reason per row",
+            model.display()
         );
     }
     Ok(())
@@ -882,6 +891,43 @@ pub(crate) struct Search {
     pub tolerance_m_s: f64,
     pub duration_s: f64,
     pub time_step_s: f64,
+}
+
+/// The search range flags of `study` and `envelope`, over every variant's model.
+#[derive(clap::Args, Debug, Clone, Copy)]
+pub(crate) struct RangeFlags {
+    /// First velocity of each search, m/s (default: the model's velocity_min_m_s).
+    #[arg(long)]
+    pub velocity_start: Option<f64>,
+    /// Last velocity of each coarse search, m/s (default: the model's velocity_max_m_s).
+    #[arg(long)]
+    pub velocity_max: Option<f64>,
+}
+
+impl RangeFlags {
+    /// `boundary`'s search for `model`, its range overridden by the flags.
+    pub(crate) fn search(&self, model: &pneuflutter::model::Model) -> Search {
+        let mut s = Search::of_model(model);
+        s.start_m_s = self.velocity_start.unwrap_or(s.start_m_s);
+        s.max_m_s = self.velocity_max.unwrap_or(s.max_m_s);
+        s
+    }
+
+    /// The range checked against each model (as `boundary` checks its flags).
+    pub(crate) fn check<'a>(
+        &self,
+        models: impl Iterator<Item = &'a pneuflutter::model::Model>,
+    ) -> Result<()> {
+        for m in models {
+            let s = self.search(m);
+            super::check_sweep(
+                (s.start_m_s, s.max_m_s),
+                (s.coarse_m_s, s.fine_m_s, s.tolerance_m_s),
+                m,
+            )?;
+        }
+        Ok(())
+    }
 }
 
 impl Search {

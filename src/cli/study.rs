@@ -27,7 +27,7 @@ use pneuflutter::system::AeroelasticSystem;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::boundary::{Criterion, Row, Search, boundary_row, duty_cycles, unresolved};
+use super::boundary::{Criterion, Row, boundary_row, duty_cycles};
 
 /// Most values of one `--vary`, and most boundary searches of one study.
 const MAX_VALUES: usize = 1000;
@@ -53,12 +53,8 @@ pub struct Args {
     /// No friction (the default).
     #[arg(long, overrides_with = "friction")]
     pub no_friction: bool,
-    /// First velocity of each search, m/s (default: the model's velocity_min_m_s).
-    #[arg(long)]
-    pub velocity_start: Option<f64>,
-    /// Last velocity of each coarse search, m/s (default: the model's velocity_max_m_s).
-    #[arg(long)]
-    pub velocity_max: Option<f64>,
+    #[command(flatten)]
+    pub range: super::boundary::RangeFlags,
     /// Print the JSON summary on stdout (nothing else).
     #[arg(long)]
     pub json: bool,
@@ -312,20 +308,8 @@ pub fn run(a: Args) -> Result<()> {
     }
 
     // The search range: the model's, or the flags' (checked against every variant's model).
-    let search = |m: &pneuflutter::model::Model| {
-        let mut s = Search::of_model(m);
-        s.start_m_s = a.velocity_start.unwrap_or(s.start_m_s);
-        s.max_m_s = a.velocity_max.unwrap_or(s.max_m_s);
-        s
-    };
-    for m in variants.iter().map(|v| &v.2) {
-        let s = search(m);
-        super::check_sweep(
-            (s.start_m_s, s.max_m_s),
-            (s.coarse_m_s, s.fine_m_s, s.tolerance_m_s),
-            m,
-        )?;
-    }
+    let search = |m: &pneuflutter::model::Model| a.range.search(m);
+    a.range.check(variants.iter().map(|v| &v.2))?;
     let bar = super::boundary::progress(n_variants * dcs.len(), a.json, "boundaries");
     bar.set_message(format!("{:?} study", a.criterion).to_lowercase());
     let clock = std::time::Instant::now();
@@ -384,15 +368,7 @@ pub fn run(a: Args) -> Result<()> {
     } else {
         print_human(&summary, &varies);
     }
-    let failed = rows.iter().filter(|r| unresolved(&r.row)).count();
-    if failed > 0 {
-        anyhow::bail!(
-            "{}: {failed} of {} boundaries unresolved (a failed search, or unstable from the first velocity analysed); the table has the reason per row",
-            a.model.display(),
-            rows.len()
-        );
-    }
-    Ok(())
+    super::boundary::all_resolved(&a.model, rows.iter().map(|r| &r.row))
 }
 
 fn opt(v: Option<f64>) -> String {
