@@ -145,12 +145,9 @@ pub fn run(a: Args) -> Result<()> {
                         };
                         // The linear sweep over the search's range, at the model's resolution.
                         let s = search(model);
-                        let n = model.analysis.velocity_points.max(2);
-                        let velocities: Vec<f64> = (0..n)
-                            .map(|i| {
-                                s.start_m_s + (s.max_m_s - s.start_m_s) * i as f64 / (n - 1) as f64
-                            })
-                            .collect();
+                        let mut sweep = model.analysis;
+                        (sweep.velocity_min_m_s, sweep.velocity_max_m_s) = (s.start_m_s, s.max_m_s);
+                        let velocities = sweep.velocities();
                         equivalent_boundary(sys, dc / 100.0, u, options, &velocities)
                             .ok()?
                             .into_iter()

@@ -111,12 +111,7 @@ pub fn run(a: Args) -> Result<()> {
             bar.inc(1);
             // The fin's pitch and first bending by name (a missile lists its body first), else
             // the first two modes (a clamped fin's order).
-            let named = |names: &[&str]| {
-                modes
-                    .iter()
-                    .find(|m| names.contains(&m.description.as_str()))
-                    .map(|m| m.frequency_hz)
-            };
+            let named = |names: &[&str]| s.modal().named(names).map(|m| m.frequency_hz);
             Ok(StudyRow {
                 pitch_stiffness_nm_per_rad: k,
                 pitch_frequency_hz: named(&["fin pitch", "fin rigid pitch"])

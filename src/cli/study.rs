@@ -238,10 +238,8 @@ struct Summary<'a> {
 
 /// The fin's first bending frequency of a built system, by name.
 fn bending_hz(sys: &AeroelasticSystem) -> Option<f64> {
-    let modes = &sys.modal().modes;
-    ["movable fin first bending", "first bending"]
-        .iter()
-        .find_map(|n| modes.iter().find(|m| m.description == *n))
+    sys.modal()
+        .named(&["movable fin first bending", "first bending"])
         .map(|m| m.frequency_hz)
 }
 

@@ -52,6 +52,14 @@ pub struct ModalModel {
 }
 
 impl ModalModel {
+    /// The first of the modes named in `names`, in the order given (the fin's pitch or first
+    /// bending by the names the builders give them: a missile lists its body first).
+    pub fn named(&self, names: &[&str]) -> Option<&Mode> {
+        names
+            .iter()
+            .find_map(|n| self.modes.iter().find(|m| m.description == *n))
+    }
+
     /// A modal model given by its matrices over named generalized coordinates (a
     /// `[structure.modal]`, e.g. from Nastran): mode `i` is coordinate `i`, its frequency the
     /// uncoupled `√(K_ii / M_ii) / 2π` (rigid where `K_ii ≤ 0`). No fin hinge is known here, so
