@@ -65,13 +65,13 @@ pub struct Args {
 
 /// One `--vary`.
 #[derive(Debug, Clone, PartialEq)]
-struct Vary {
-    key: String,
-    values: Vec<f64>,
+pub(crate) struct Vary {
+    pub key: String,
+    pub values: Vec<f64>,
 }
 
 /// `KEY=V1,V2` or `KEY=START:STOP:STEP`.
-fn parse_vary(s: &str) -> Result<Vary> {
+pub(crate) fn parse_vary(s: &str) -> Result<Vary> {
     let (key, values) = s.split_once('=').ok_or_else(|| {
         anyhow::anyhow!("--vary {s}: allowed is KEY=V1,V2,… or KEY=START:STOP:STEP")
     })?;
@@ -191,14 +191,14 @@ pub(crate) fn variant_model(
 
 /// One row: the variant, its boundary at one DC, and its bending frequency.
 #[derive(Serialize)]
-struct StudyRow {
-    variant: serde_json::Map<String, serde_json::Value>,
+pub(crate) struct StudyRow {
+    pub variant: serde_json::Map<String, serde_json::Value>,
     #[serde(flatten)]
-    row: Row,
-    bending_frequency_hz: Option<f64>,
+    pub row: Row,
+    pub bending_frequency_hz: Option<f64>,
     /// The fin's piston-theory lift in its mean deformation over the last PWM cycle of a run at
     /// the boundary's stable end, N (the paper's Fig 9 "commanded lift").
-    lift_n: Option<f64>,
+    pub lift_n: Option<f64>,
 }
 
 /// The fin's lift at the stable end of a boundary (see [`StudyRow::lift_n`]).
@@ -243,6 +243,102 @@ fn bending_hz(sys: &AeroelasticSystem) -> Option<f64> {
         .map(|m| m.frequency_hz)
 }
 
+/// One study: the base model file's table, its keys' values, the duty cycles and the criterion.
+pub(crate) struct Plan<'a> {
+    pub table: &'a toml::Table,
+    pub path: &'a std::path::Path,
+    pub varies: &'a [Vary],
+    pub dcs: &'a [f64],
+    pub criterion: Criterion,
+    pub friction: bool,
+    pub range: super::boundary::RangeFlags,
+}
+
+/// One variant: its keys' values, its label and its validated model.
+pub(crate) type Variant = (Vec<f64>, String, pneuflutter::model::Model);
+
+impl Plan<'_> {
+    /// Every variant (the first key varying slowest), validated before anything is computed,
+    /// and the search range checked against each.
+    pub(crate) fn variants(&self, n_variants: usize) -> Result<Vec<Variant>> {
+        let varies = self.varies;
+        let mut variants = Vec::with_capacity(n_variants);
+        for k in 0..n_variants {
+            let mut rest = k;
+            let mut t = self.table.clone();
+            let mut values = Vec::with_capacity(varies.len());
+            for (i, v) in varies.iter().enumerate() {
+                let inner: usize = varies[i + 1..].iter().map(|w| w.values.len()).product();
+                let x = v.values[rest / inner];
+                rest %= inner;
+                set_key(&mut t, &v.key, x)?;
+                values.push(x);
+            }
+            let label = varies
+                .iter()
+                .zip(&values)
+                .map(|(v, x)| format!("{}={}", v.key, num(*x)))
+                .collect::<Vec<_>>()
+                .join(", ");
+            let model = variant_model(&t, self.path, &label)?;
+            variants.push((values, label, model));
+        }
+        self.range.check(variants.iter().map(|v| &v.2))?;
+        Ok(variants)
+    }
+
+    /// One row per variant × DC (in that order), computed in parallel; `bar` counts them.
+    pub(crate) fn rows(&self, variants: &[Variant], bar: &indicatif::ProgressBar) -> Vec<StudyRow> {
+        let (varies, friction) = (self.varies, self.friction);
+        let systems: Vec<Result<AeroelasticSystem>> = variants
+            .par_iter()
+            .map(|(_, label, m)| {
+                AeroelasticSystem::build(m, Some(0.0)).with_context(|| {
+                    format!("variant {label}: cannot build the aeroelastic system")
+                })
+            })
+            .collect();
+        let tasks: Vec<(usize, f64)> = (0..variants.len())
+            .flat_map(|v| self.dcs.iter().map(move |&d| (v, d)))
+            .collect();
+        tasks
+            .par_iter()
+            .map(|&(v, dc)| {
+                let (values, _, model) = &variants[v];
+                let (row, bending, lift) = match &systems[v] {
+                    Ok(sys) => {
+                        let row = boundary_row(
+                            sys,
+                            dc,
+                            self.criterion,
+                            friction,
+                            &self.range.search(model),
+                        );
+                        let lift = lift_at_boundary(sys, &row);
+                        (row, bending_hz(sys), lift)
+                    }
+                    Err(e) => (
+                        super::boundary::failed_row(dc, friction, e, true),
+                        None,
+                        None,
+                    ),
+                };
+                bar.inc(1);
+                let mut variant = serde_json::Map::new();
+                for (w, x) in varies.iter().zip(values) {
+                    variant.insert(w.key.clone(), serde_json::json!(x));
+                }
+                StudyRow {
+                    variant,
+                    row,
+                    bending_frequency_hz: bending,
+                    lift_n: lift,
+                }
+            })
+            .collect()
+    }
+}
+
 pub fn run(a: Args) -> Result<()> {
     let base = super::load_model(&a.model)?;
     let spec = base.actuator.ok_or_else(|| {
@@ -281,75 +377,20 @@ pub fn run(a: Args) -> Result<()> {
     let table: toml::Table = text
         .parse()
         .with_context(|| format!("{}: not a TOML table", a.model.display()))?;
-
-    // Every variant is validated before anything is computed.
-    let mut variants = Vec::with_capacity(n_variants);
-    for k in 0..n_variants {
-        let mut rest = k;
-        let mut t = table.clone();
-        let mut values = Vec::with_capacity(varies.len());
-        for (i, v) in varies.iter().enumerate() {
-            let inner: usize = varies[i + 1..].iter().map(|w| w.values.len()).product();
-            let x = v.values[rest / inner];
-            rest %= inner;
-            set_key(&mut t, &v.key, x)?;
-            values.push(x);
-        }
-        let label = varies
-            .iter()
-            .zip(&values)
-            .map(|(v, x)| format!("{}={}", v.key, num(*x)))
-            .collect::<Vec<_>>()
-            .join(", ");
-        let model = variant_model(&t, &a.model, &label)?;
-        variants.push((values, label, model));
-    }
-
-    // The search range: the model's, or the flags' (checked against every variant's model).
-    let search = |m: &pneuflutter::model::Model| a.range.search(m);
-    a.range.check(variants.iter().map(|v| &v.2))?;
+    let plan = Plan {
+        table: &table,
+        path: &a.model,
+        varies: &varies,
+        dcs: &dcs,
+        criterion: a.criterion,
+        friction,
+        range: a.range,
+    };
+    let variants = plan.variants(n_variants)?;
     let bar = super::boundary::progress(n_variants * dcs.len(), a.json, "boundaries");
     bar.set_message(format!("{:?} study", a.criterion).to_lowercase());
     let clock = std::time::Instant::now();
-    let systems: Vec<Result<AeroelasticSystem>> = variants
-        .par_iter()
-        .map(|(_, label, m)| {
-            AeroelasticSystem::build(m, Some(0.0))
-                .with_context(|| format!("variant {label}: cannot build the aeroelastic system"))
-        })
-        .collect();
-    let tasks: Vec<(usize, f64)> = (0..n_variants)
-        .flat_map(|v| dcs.iter().map(move |&d| (v, d)))
-        .collect();
-    let rows: Vec<StudyRow> = tasks
-        .par_iter()
-        .map(|&(v, dc)| {
-            let (values, _, model) = &variants[v];
-            let (row, bending, lift) = match &systems[v] {
-                Ok(sys) => {
-                    let row = boundary_row(sys, dc, a.criterion, friction, &search(model));
-                    let lift = lift_at_boundary(sys, &row);
-                    (row, bending_hz(sys), lift)
-                }
-                Err(e) => (
-                    super::boundary::failed_row(dc, friction, e, true),
-                    None,
-                    None,
-                ),
-            };
-            bar.inc(1);
-            let mut variant = serde_json::Map::new();
-            for (w, x) in varies.iter().zip(values) {
-                variant.insert(w.key.clone(), serde_json::json!(x));
-            }
-            StudyRow {
-                variant,
-                row,
-                bending_frequency_hz: bending,
-                lift_n: lift,
-            }
-        })
-        .collect();
+    let rows = plan.rows(&variants, &bar);
     bar.finish_and_clear();
     let summary = Summary {
         model: &base.name,
