@@ -15,6 +15,7 @@ mod equivalent;
 mod export;
 mod flutter;
 mod modes;
+mod reproduce;
 mod run;
 mod run_nonlinear;
 mod section;
@@ -48,6 +49,8 @@ enum Command {
     Study(study::Args),
     /// The flutter keep-out map: the nonlinear boundary over altitude × duty cycle.
     Envelope(envelope::Args),
+    /// The paper's Figs 2-11 from the shipped models, with its statements checked (reproduce.md).
+    Reproduce(reproduce::Args),
     /// Modal matrices, Q^R/Q^I, A, B, C, Phi, Gamma as CSV and .npy with index.json.
     Export(export::Args),
     /// The standard atmosphere (US-1976) at a geometric altitude.
@@ -72,6 +75,7 @@ pub fn run() -> Result<()> {
         Command::Equivalent(a) => equivalent::run(a),
         Command::Study(a) => study::run(a),
         Command::Envelope(a) => envelope::run(a),
+        Command::Reproduce(a) => reproduce::run(a),
     }
 }
 
