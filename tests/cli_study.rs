@@ -131,3 +131,74 @@ fn the_lift_study_shows_the_tailored_gain_without_loss_of_lift() {
     }
     assert!(get(1, "lift_n") > get(0, "lift_n"));
 }
+
+#[cfg(unix)]
+#[test]
+fn an_interrupted_study_resumes_to_the_same_rows() {
+    // A study interrupted (SIGINT) once rows have streamed to study.partial.csv, then resumed:
+    // the rows equal an uninterrupted run's bit for bit (the resumed ones are read back, not
+    // recomputed), and the finished study removes the stream.
+    let fin = example("clamped_fin.toml");
+    let dir = scratch("study_resume");
+    let d = dir.to_str().unwrap();
+    let args = [
+        "study",
+        fin.as_str(),
+        "--vary",
+        "structure.fin.rear_modulus_ratio=1,0.5",
+        "--dc",
+        "5,10,15,20,25,30,35,40,45,50",
+        "--json",
+    ];
+    let mut with_out = args.to_vec();
+    with_out.extend(["--out", d]);
+    let mut child = bin()
+        .args(&with_out)
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .expect("binary runs");
+    let partial = dir.join("study.partial.csv");
+    let t0 = std::time::Instant::now();
+    let mut interrupted = false;
+    while t0.elapsed().as_secs() < 60 {
+        let lines = std::fs::read_to_string(&partial).map_or(0, |t| t.lines().count());
+        if lines >= 5 {
+            // SAFETY: sends SIGINT to the child we spawned (its pid is alive until waited on).
+            unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+            interrupted = true;
+            break;
+        }
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let status = child.wait().unwrap();
+    if interrupted {
+        assert!(!status.success(), "interrupted");
+        assert!(partial.exists(), "the partial stream stays for --resume");
+    }
+    let strip = |v: serde_json::Value| {
+        let mut v = v;
+        v.as_object_mut().unwrap().remove("wall_time_s");
+        v
+    };
+    let mut resume = with_out.clone();
+    resume.push("--resume");
+    let resumed = strip(json(&resume));
+    let fresh = strip(json(&args));
+    assert_eq!(resumed, fresh);
+    assert!(!partial.exists(), "finished: the partial stream is gone");
+    assert!(dir.join("study.csv").exists());
+    // A stream of other options is refused, naming the file.
+    std::fs::write(
+        &partial,
+        "# pneuflutter study.partial key=0000000000000000\n",
+    )
+    .unwrap();
+    let err = failure(&resume);
+    assert!(
+        err.contains("study.partial.csv") && err.contains("other options"),
+        "{err}"
+    );
+}

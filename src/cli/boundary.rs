@@ -231,7 +231,7 @@ struct Summary<'a> {
 }
 
 /// The CSV header: the row's field names.
-fn header() -> String {
+pub(crate) fn header() -> String {
     let mut w = csv::Writer::from_writer(Vec::new());
     let _ = w.serialize(failed_row(0.0, false, &anyhow::anyhow!(""), true));
     let text = String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default();
@@ -241,7 +241,7 @@ fn header() -> String {
 }
 
 /// One CSV line of a row (numbers in their shortest exact form, text quoted as needed).
-fn csv_line(r: &Row) -> String {
+pub(crate) fn csv_line(r: &Row) -> String {
     let mut w = csv::WriterBuilder::new()
         .has_headers(false)
         .from_writer(Vec::new());
@@ -254,7 +254,7 @@ fn opt(v: Option<f64>) -> String {
 }
 
 /// FNV-1a (64 bit) of a byte string: the key that ties a partial sweep to its model and options.
-fn fnv1a(bytes: &[u8]) -> u64 {
+pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
         (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
     })
@@ -262,7 +262,12 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 
 /// The first line of `boundary.partial.csv`.
 fn partial_key_line(key: u64) -> String {
-    format!("# pneuflutter boundary.partial key={key:016x}\n")
+    key_line("boundary", key)
+}
+
+/// The first line of a partial stream `<command>.partial.csv`: the key of its model and options.
+pub(crate) fn key_line(command: &str, key: u64) -> String {
+    format!("# pneuflutter {command}.partial key={key:016x}\n")
 }
 
 /// The finished rows of `path` (without an error), when its key is `key`.

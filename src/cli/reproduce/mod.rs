@@ -321,11 +321,11 @@ pub fn run(a: Args) -> Result<()> {
         .map(|f| format!("Fig {}", f.number))
         .collect();
     if !failed.is_empty() {
-        eprintln!(
-            "error: {} could not be computed (reproduce.md says why)",
-            failed.join(", ")
+        anyhow::bail!(
+            "{} could not be computed ({} says why)",
+            failed.join(", "),
+            a.out.join("reproduce.md").display()
         );
-        std::process::exit(1);
     }
     Ok(())
 }

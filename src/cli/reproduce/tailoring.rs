@@ -39,7 +39,7 @@ fn study(ctx: &Ctx, ratios: &[f64], dcs: &[f64]) -> Result<Vec<StudyRow>> {
         },
     };
     let variants = plan.variants(ratios.len())?;
-    let rows = plan.rows(&variants, &ProgressBar::hidden());
+    let rows = plan.rows(&variants, &ProgressBar::hidden(), None);
     if let Some(r) = rows.iter().find(|r| r.row.error.is_some()) {
         anyhow::bail!(
             "{KEY} = {}, DC {} %: {}",

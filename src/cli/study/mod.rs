@@ -29,6 +29,8 @@ use serde::Serialize;
 
 use super::boundary::{Criterion, Row, boundary_row, duty_cycles};
 
+mod partial;
+
 /// Most values of one `--vary`, and most boundary searches of one study.
 const MAX_VALUES: usize = 1000;
 const MAX_SEARCHES: usize = 10_000;
@@ -58,9 +60,14 @@ pub struct Args {
     /// Print the JSON summary on stdout (nothing else).
     #[arg(long)]
     pub json: bool,
-    /// Write study.csv, study.json and flutter_vs_<key>.png/.svg here.
+    /// Write study.csv, study.json and flutter_vs_<key>.png/.svg here (rows stream to
+    /// study.partial.csv as they finish).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Reuse the finished rows of an interrupted study (`--out DIR/study.partial.csv`), when
+    /// its model file and options are the same.
+    #[arg(long, requires = "out")]
+    pub resume: bool,
 }
 
 /// One `--vary`.
@@ -190,7 +197,7 @@ pub(crate) fn variant_model(
 }
 
 /// One row: the variant, its boundary at one DC, and its bending frequency.
-#[derive(Serialize)]
+#[derive(Serialize, Clone)]
 pub(crate) struct StudyRow {
     pub variant: serde_json::Map<String, serde_json::Value>,
     #[serde(flatten)]
@@ -254,6 +261,33 @@ pub(crate) struct Plan<'a> {
     pub range: super::boundary::RangeFlags,
 }
 
+/// The keys' values of variant `k` (the first key varying slowest).
+pub(crate) fn variant_values(varies: &[Vary], k: usize) -> Vec<f64> {
+    let mut rest = k;
+    varies
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let inner: usize = varies[i + 1..].iter().map(|w| w.values.len()).product();
+            let x = v.values[rest / inner];
+            rest %= inner;
+            x
+        })
+        .collect()
+}
+
+/// The variant's keys and values as the JSON row has them.
+pub(crate) fn variant_map(
+    varies: &[Vary],
+    values: &[f64],
+) -> serde_json::Map<String, serde_json::Value> {
+    varies
+        .iter()
+        .zip(values)
+        .map(|(w, x)| (w.key.clone(), serde_json::json!(x)))
+        .collect()
+}
+
 /// One variant: its keys' values, its label and its validated model.
 pub(crate) type Variant = (Vec<f64>, String, pneuflutter::model::Model);
 
@@ -264,15 +298,10 @@ impl Plan<'_> {
         let varies = self.varies;
         let mut variants = Vec::with_capacity(n_variants);
         for k in 0..n_variants {
-            let mut rest = k;
             let mut t = self.table.clone();
-            let mut values = Vec::with_capacity(varies.len());
-            for (i, v) in varies.iter().enumerate() {
-                let inner: usize = varies[i + 1..].iter().map(|w| w.values.len()).product();
-                let x = v.values[rest / inner];
-                rest %= inner;
+            let values = variant_values(varies, k);
+            for (v, &x) in varies.iter().zip(&values) {
                 set_key(&mut t, &v.key, x)?;
-                values.push(x);
             }
             let label = varies
                 .iter()
@@ -287,8 +316,15 @@ impl Plan<'_> {
         Ok(variants)
     }
 
-    /// One row per variant × DC (in that order), computed in parallel; `bar` counts them.
-    pub(crate) fn rows(&self, variants: &[Variant], bar: &indicatif::ProgressBar) -> Vec<StudyRow> {
+    /// One row per variant × DC (in that order), computed in parallel; `bar` counts the computed
+    /// ones. With a partial stream, its resumed rows are reused and every computed row is
+    /// appended to it as it finishes.
+    pub(crate) fn rows(
+        &self,
+        variants: &[Variant],
+        bar: &indicatif::ProgressBar,
+        partial: Option<&partial::Partial>,
+    ) -> Vec<StudyRow> {
         let (varies, friction) = (self.varies, self.friction);
         let systems: Vec<Result<AeroelasticSystem>> = variants
             .par_iter()
@@ -304,6 +340,9 @@ impl Plan<'_> {
         tasks
             .par_iter()
             .map(|&(v, dc)| {
+                if let Some(r) = partial.and_then(|p| p.get(v, dc)) {
+                    return r;
+                }
                 let (values, _, model) = &variants[v];
                 let (row, bending, lift) = match &systems[v] {
                     Ok(sys) => {
@@ -324,16 +363,16 @@ impl Plan<'_> {
                     ),
                 };
                 bar.inc(1);
-                let mut variant = serde_json::Map::new();
-                for (w, x) in varies.iter().zip(values) {
-                    variant.insert(w.key.clone(), serde_json::json!(x));
-                }
-                StudyRow {
-                    variant,
+                let r = StudyRow {
+                    variant: variant_map(varies, values),
                     row,
                     bending_frequency_hz: bending,
                     lift_n: lift,
+                };
+                if let Some(p) = partial {
+                    p.push(v, &r);
                 }
+                r
             })
             .collect()
     }
@@ -387,10 +426,33 @@ pub fn run(a: Args) -> Result<()> {
         range: a.range,
     };
     let variants = plan.variants(n_variants)?;
-    let bar = super::boundary::progress(n_variants * dcs.len(), a.json, "boundaries");
+    let partial = match &a.out {
+        Some(dir) => Some(partial::Partial::open(
+            dir,
+            partial::key(&plan)?,
+            a.resume,
+            &varies,
+            n_variants,
+        )?),
+        None => None,
+    };
+    let resumed = partial.as_ref().map_or(0, |p| p.resumed());
+    if a.resume && !a.json {
+        eprintln!(
+            "resuming: {resumed} finished rows from {}",
+            partial
+                .as_ref()
+                .map_or(String::new(), |p| p.path.display().to_string())
+        );
+    }
+    let bar = super::boundary::progress(
+        (n_variants * dcs.len()).saturating_sub(resumed),
+        a.json,
+        "boundaries",
+    );
     bar.set_message(format!("{:?} study", a.criterion).to_lowercase());
     let clock = std::time::Instant::now();
-    let rows = plan.rows(&variants, &bar);
+    let rows = plan.rows(&variants, &bar, partial.as_ref());
     bar.finish_and_clear();
     let summary = Summary {
         model: &base.name,
@@ -401,6 +463,9 @@ pub fn run(a: Args) -> Result<()> {
     };
     if let Some(dir) = &a.out {
         write_outputs(dir, &summary, &varies, &dcs)?;
+        if let Some(p) = partial {
+            p.remove();
+        }
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
