@@ -202,3 +202,33 @@ fn an_interrupted_study_resumes_to_the_same_rows() {
         "{err}"
     );
 }
+
+/// Two keys with --out: the table, the curves and one map per DC.
+#[test]
+fn two_keys_write_a_map_per_duty_cycle() {
+    let dir = scratch("study_map");
+    let d = dir.to_str().unwrap();
+    succeed(&[
+        "study",
+        &example("clamped_fin.toml"),
+        "--vary",
+        "structure.fin.rear_modulus_ratio=1,0.5",
+        "--vary",
+        "flight.altitude_m=6000,8000",
+        "--dc",
+        "0",
+        "--out",
+        d,
+    ]);
+    for f in [
+        "study.csv",
+        "study.json",
+        "flutter_vs_structure_fin_rear_modulus_ratio.png",
+        "flutter_map_dc0.png",
+        "flutter_map_dc0.svg",
+    ] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    let svg = std::fs::read_to_string(dir.join("flutter_map_dc0.svg")).unwrap();
+    assert!(svg.contains("flight.altitude_m") && svg.contains("flutter_velocity_m_s"));
+}

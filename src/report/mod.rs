@@ -3,6 +3,7 @@
 pub mod export;
 pub mod files;
 pub mod flutter_output;
+pub mod heatmap;
 pub mod manifest;
 pub mod plot;
 

@@ -11,7 +11,7 @@ use super::files::{OutputError, write_atomic};
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-fn register_font() {
+pub(super) fn register_font() {
     REGISTER.call_once(|| {
         // The embedded font is a valid TrueType file; failure would be a build defect.
         plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
@@ -235,7 +235,7 @@ impl Plot {
 }
 
 /// Encode an RGB buffer as PNG in memory (so the file itself is written atomically).
-fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, String> {
+pub(super) fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, String> {
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, w, h);

@@ -562,6 +562,40 @@ fn write_outputs(dir: &std::path::Path, s: &Summary, varies: &[Vary], dcs: &[f64
         }
     }
     plot.write(&dir.join(format!("flutter_vs_{safe}")))?;
+    // Two keys: the flutter velocity as a map over both, one per DC.
+    if let [x, y] = varies {
+        for &dc in dcs {
+            let values = y
+                .values
+                .iter()
+                .map(|&b| {
+                    x.values
+                        .iter()
+                        .map(|&a| {
+                            s.study
+                                .iter()
+                                .find(|r| {
+                                    r.row.dc_percent == dc
+                                        && r.variant[&x.key].as_f64() == Some(a)
+                                        && r.variant[&y.key].as_f64() == Some(b)
+                                })
+                                .and_then(|r| r.row.flutter_velocity_m_s)
+                        })
+                        .collect()
+                })
+                .collect();
+            pneuflutter::report::heatmap::HeatMap {
+                title: format!("{}: flutter velocity (m/s), DC {} %", s.model, num(dc)),
+                x_label: x.key.clone(),
+                y_label: y.key.clone(),
+                value_label: "flutter_velocity_m_s".into(),
+                xs: x.values.clone(),
+                ys: y.values.clone(),
+                values,
+            }
+            .write(&dir.join(format!("flutter_map_dc{}", num(dc))))?;
+        }
+    }
     Ok(())
 }
 
