@@ -1,6 +1,6 @@
 //! `pneuflutter study MODEL --vary KEY=VALUES [--vary KEY2=VALUES] [--dc LIST]
-//! [--criterion floquet|paper|damping] [--friction|--no-friction] [--json] [--out DIR]`: the
-//! nonlinear flutter boundary over design variants (the paper's Figs 8, 9, 11 studies).
+//! [--criterion floquet|paper|damping] [--friction|--no-friction] [--json] [--out DIR [--resume]]`:
+//! the nonlinear flutter boundary over design variants (the paper's Figs 8, 9, 11 studies).
 //!
 //! KEY is any numeric key of the model file by its dotted path (`structure.fin.rear_modulus_ratio`,
 //! `actuator.pwm_frequency_hz`, `structure.missile.masses.1.mass_kg` for the second mass);
@@ -14,6 +14,11 @@
 //! stiffness-tailoring study shows whether it kept the bending frequency (Fig 8), and the fin's
 //! lift in its mean deformation at the boundary's stable end (Fig 9: the commanded lift against
 //! the flutter velocity; a run at that velocity and DC, its last PWM cycle averaged).
+//!
+//! With `--out`, rows stream to `study.partial.csv` as they finish ([`partial`]; `--resume`
+//! reuses them after an interrupt), and the finished study writes `study.csv`, `study.json`,
+//! the flutter velocity against the first key (one curve per DC and value of the second) and,
+//! for two keys, a map of the flutter velocity over both per DC (`flutter_map_dc<DC>`).
 
 use std::path::PathBuf;
 
