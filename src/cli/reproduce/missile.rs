@@ -8,6 +8,7 @@ use pneuflutter::model::Model;
 use pneuflutter::report::Table;
 use pneuflutter::simulate::oscillations::{Oscillation, fin_root_oscillations};
 use pneuflutter::simulate::{DutyCommand, SimulationResult, options_for_model, simulate};
+use pneuflutter::structure::modal::ModeKind;
 use pneuflutter::system::AeroelasticSystem;
 use rayon::prelude::*;
 
@@ -156,18 +157,32 @@ pub(super) fn figs10_11(ctx: &Ctx) -> Result<Vec<Figure>> {
         "the body's stiffness and mass were chosen for 28 Hz (docs/calibration.md, \"The full missile\")",
     ));
     let fin_ok = fin.is_some_and(|m| (m.frequency_hz - 233.0).abs() <= 4.66);
+    // The paper counts elastic modes ("the ninth elastic frequency").
+    let elastic_number = fin.map(|f| {
+        modal
+            .modes
+            .iter()
+            .filter(|m| m.kind == ModeKind::Elastic && m.number <= f.number)
+            .count()
+    });
     fig10.statements.push(Statement::new(
-        "The movable fin's first bending is at 233 Hz, the ninth mode",
-        "233 Hz, mode 9",
-        fin.map_or("not found".into(), |m| {
-            format!("{:.2} Hz, mode {}", m.frequency_hz, m.number)
-        }),
-        match fin {
-            Some(m) if fin_ok && m.number == 9 => Verdict::Holds,
+        "The movable fin's first bending is at 233 Hz, the ninth elastic frequency",
+        "233 Hz, the 9th elastic mode",
+        match (fin, elastic_number) {
+            (Some(m), Some(e)) => format!(
+                "{:.2} Hz, the {e}th elastic mode (mode {} of {})",
+                m.frequency_hz,
+                m.number,
+                modal.modes.len()
+            ),
+            _ => "not found".into(),
+        },
+        match elastic_number {
+            Some(9) if fin_ok => Verdict::Holds,
             _ if fin_ok => Verdict::Partly,
             _ => Verdict::DoesNotHold,
         },
-        "the paper does not give the other fin and body modes; ours order the fixed fin's and the body's second bending differently (docs/calibration.md, \"The full missile\")",
+        "the paper does not give the other modes; in ours the tail's and the body's modes below 233 Hz are fewer (docs/calibration.md, \"The full missile\")",
     ));
     let u25 = c25.boundary.flutter_velocity_m_s;
     fig10.statements.push(Statement::new(
