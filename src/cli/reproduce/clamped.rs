@@ -14,7 +14,7 @@ use pneuflutter::system::AeroelasticSystem;
 use rayon::prelude::*;
 
 use super::super::boundary::{Criterion, Row, Search, boundary_row};
-use super::{Ctx, Figure, Statement, Verdict, history_plot, history_table};
+use super::{Ctx, Figure, Statement, Verdict, history_plot};
 
 pub(super) const FIG2: &str = "Fin angle response to a step command at 500 m/s";
 pub(super) const FIG3: &str = "Fin angle response to a step command at 545 m/s";
@@ -120,7 +120,7 @@ pub(super) fn fig2(ctx: &Ctx) -> Result<Vec<Figure>> {
         ("dc20_friction", f20),
         ("dc40_friction", f40),
     ];
-    ctx.csv(&mut fig, "fig02_step_500", &history_table(&named))?;
+    ctx.histories(&mut fig, "fig02_step_500", &named)?;
     ctx.plot(
         &mut fig,
         "fig02_step_500",
@@ -228,7 +228,7 @@ pub(super) fn fig3(ctx: &Ctx) -> Result<Vec<Figure>> {
     };
     let mut fig = Figure::new(3, FIG3);
     let named = [("dc20", d20), ("dc40", d40)];
-    ctx.csv(&mut fig, "fig03_step_545", &history_table(&named))?;
+    ctx.histories(&mut fig, "fig03_step_545", &named)?;
     ctx.plot(
         &mut fig,
         "fig03_step_545",
@@ -269,7 +269,7 @@ pub(super) fn fig4(ctx: &Ctx) -> Result<Vec<Figure>> {
     let sys = system(ctx)?;
     let r = step(&sys, 540.0, 40.0, false)?;
     let mut fig = Figure::new(4, FIG4);
-    ctx.csv(&mut fig, "fig04_step_540", &history_table(&[("dc40", &r)]))?;
+    ctx.histories(&mut fig, "fig04_step_540", &[("dc40", &r)])?;
     ctx.plot(
         &mut fig,
         "fig04_step_540",

@@ -14,7 +14,7 @@ use rayon::prelude::*;
 
 use super::super::boundary::{Criterion, Row, Search, boundary_row};
 use super::super::study::{set_key, variant_model};
-use super::{Ctx, Figure, Statement, Verdict, history_plot, history_table};
+use super::{Ctx, Figure, Statement, Verdict, history_plot};
 
 pub(super) const FIG10: &str =
     "Fin angle response to a step command, full missile, 1300 m/s, f_p = 25 Hz";
@@ -130,11 +130,7 @@ pub(super) fn figs10_11(ctx: &Ctx) -> Result<Vec<Figure>> {
 
     // Fig 10.
     let mut fig10 = Figure::new(10, FIG10);
-    ctx.csv(
-        &mut fig10,
-        "fig10_step_1300",
-        &history_table(&[("fp25", &c25.run)]),
-    )?;
+    ctx.histories(&mut fig10, "fig10_step_1300", &[("fp25", &c25.run)])?;
     ctx.plot(
         &mut fig10,
         "fig10_step_1300",
@@ -219,11 +215,7 @@ pub(super) fn figs10_11(ctx: &Ctx) -> Result<Vec<Figure>> {
 
     // Fig 11.
     let mut fig11 = Figure::new(11, FIG11);
-    ctx.csv(
-        &mut fig11,
-        "fig11_step_1300",
-        &history_table(&[("fp28", &c28.run), ("fp25", &c25.run)]),
-    )?;
+    ctx.histories(&mut fig11, "fig11_step_1300", &[("fp28", &c28.run)])?;
     ctx.plot(
         &mut fig11,
         "fig11_step_1300",

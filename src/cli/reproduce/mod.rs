@@ -146,6 +146,20 @@ impl Ctx {
         Ok(())
     }
 
+    /// Write each run's history as `<stem>_<name>.csv` (runs stopped at a guard are shorter) and
+    /// record them on `fig`.
+    fn histories(
+        &self,
+        fig: &mut Figure,
+        stem: &str,
+        runs: &[(&str, &SimulationResult)],
+    ) -> Result<()> {
+        for (name, r) in runs {
+            self.csv(fig, &format!("{stem}_{name}"), &history_table(r))?;
+        }
+        Ok(())
+    }
+
     /// Write `plot` as `<stem>.png` / `.svg` and record it on `fig`.
     fn plot(&self, fig: &mut Figure, stem: &str, plot: &Plot) -> Result<()> {
         plot.write(&self.out.join(stem))?;
@@ -168,21 +182,17 @@ struct Summary<'a> {
 /// A job computes one or more figures (those that share their runs).
 type Job = fn(&Ctx) -> Result<Vec<Figure>>;
 
-/// Fin-pitch time histories of several runs on one time axis (runs of one model and Δt).
-pub(crate) fn history_table(runs: &[(&str, &SimulationResult)]) -> Table {
-    let mut cols = vec!["time_s".to_string()];
-    cols.extend(runs.iter().map(|(name, _)| format!("{name}_pitch_deg")));
-    let names: Vec<&str> = cols.iter().map(String::as_str).collect();
-    let mut t = Table::new(&names);
-    let n = runs
-        .iter()
-        .map(|(_, r)| r.history.time_s.len())
-        .min()
-        .unwrap_or(0);
-    for k in 0..n {
-        let mut row = vec![runs[0].1.history.time_s[k]];
-        row.extend(runs.iter().map(|(_, r)| r.history.fin_pitch_deg[k]));
-        t.push(row);
+/// A run's time history as a table: time, fin pitch and the two cylinder pressures.
+fn history_table(r: &SimulationResult) -> Table {
+    let mut t = Table::new(&["time_s", "fin_pitch_deg", "pressure_1_pa", "pressure_2_pa"]);
+    let h = &r.history;
+    for k in 0..h.time_s.len() {
+        t.push(vec![
+            h.time_s[k],
+            h.fin_pitch_deg[k],
+            h.pressure_pa[0][k],
+            h.pressure_pa[1][k],
+        ]);
     }
     t
 }
