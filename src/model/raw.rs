@@ -294,6 +294,10 @@ pub struct RawActuator {
     pub supply_bottle_volume_m3: Option<f64>,
     pub leak_effective_area_m2: Option<f64>,
     pub supply_backflow: Option<bool>,
+    /// The friction law at rest: "stick" (default), "regularized" or "sign".
+    pub friction_law: Option<String>,
+    /// `ω_ε` of the regularized law, rad/s.
+    pub friction_velocity_scale_rad_s: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -251,8 +251,8 @@ pub struct ActuatorSpec {
     pub oring_assembly_pressure_pa: f64,
     /// The model's pneumatic options beyond the paper (`[actuator]` keys `polytropic_exponent`,
     /// `laminar_band`, `dead_volume_m3`, `valve_opening_delay_s`, `valve_closing_delay_s`,
-    /// `supply_bottle_volume_m3`, `leak_effective_area_m2`, `supply_backflow`); the numerical
-    /// settings in it keep their defaults.
+    /// `supply_bottle_volume_m3`, `leak_effective_area_m2`, `supply_backflow`, `friction_law`,
+    /// `friction_velocity_scale_rad_s`); the numerical settings in it keep their defaults.
     pub options: PneumaticOptions,
 }
 

@@ -13,7 +13,7 @@ use super::spec::*;
 use crate::aero::mach_tables::MachTables;
 use crate::atmosphere::{self, MAX_ALTITUDE_M, MIN_ALTITUDE_M};
 use crate::geometry::Planform;
-use crate::pneumatic::PneumaticOptions;
+use crate::pneumatic::{FrictionLaw, PneumaticOptions};
 
 /// Read, parse and validate a model file.
 pub fn load(path: &Path) -> Result<Model, ModelError> {
@@ -1364,6 +1364,27 @@ impl Checker {
                 None => d.leak_effective_area_m2,
             },
             supply_backflow: a.supply_backflow.unwrap_or(d.supply_backflow),
+            friction_law: match a.friction_law.as_deref() {
+                None => d.friction_law,
+                Some(word) => FrictionLaw::from_name(word).ok_or_else(|| {
+                    self.out_of_range(
+                        &k("friction_law"),
+                        format!("\"{word}\""),
+                        "\"stick\" (set-valued Coulomb, the default), \"regularized\" or \"sign\"",
+                    )
+                })?,
+            },
+            friction_velocity_scale_rad_s: match a.friction_velocity_scale_rad_s {
+                Some(w) if !(w.is_finite() && (1e-9..=10.0).contains(&w)) => {
+                    return Err(self.out_of_range(
+                        &k("friction_velocity_scale_rad_s"),
+                        w,
+                        "1e-9 to 10 rad/s (the regularized law's velocity scale ω_ε)",
+                    ));
+                }
+                Some(w) => w,
+                None => d.friction_velocity_scale_rad_s,
+            },
             ..d
         })
     }

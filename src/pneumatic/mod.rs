@@ -40,7 +40,10 @@ mod tests;
 
 pub use actuator::{ActuatorState, GasStep, Motion, PneumaticActuator, StepReport, SwitchWindow};
 pub use cylinder::Valve;
-pub use friction::{FrictionModel, implicit_coulomb_moment};
+pub use friction::{
+    FrictionLaw, FrictionModel, explicit_sign_moment, implicit_coulomb_moment,
+    implicit_regularized_moment,
+};
 pub use orifice::OrificeLaw;
 pub use params::{PneumaticOptions, PneumaticParams};
 pub use pwm::{DutySchedule, PwmCommand};

@@ -4,7 +4,7 @@
 //! instantaneous valves, an infinite supply, no seal leakage.
 
 use super::PneumaticError;
-use super::friction::FrictionModel;
+use super::friction::{FrictionLaw, FrictionModel};
 use super::orifice::OrificeLaw;
 use crate::model::spec::ActuatorSpec;
 
@@ -36,6 +36,9 @@ pub struct PneumaticOptions {
     pub supply_backflow: bool,
     /// Velocity scale `ω_ε` of the friction regularization `F·tanh(θ'/ω_ε)`, rad/s.
     pub friction_velocity_scale_rad_s: f64,
+    /// The friction law at rest in the coupled time marching (`[actuator] friction_law`;
+    /// default the set-valued stick law, see [`super::friction`]).
+    pub friction_law: FrictionLaw,
     /// Regularized friction inside the hinge moment, or none there (the caller applies the
     /// implicit Coulomb moment; see [`super::friction`]).
     pub friction_model: FrictionModel,
@@ -56,6 +59,7 @@ impl Default for PneumaticOptions {
             leak_effective_area_m2: 0.0,
             supply_backflow: true,
             friction_velocity_scale_rad_s: 1e-3,
+            friction_law: FrictionLaw::Stick,
             friction_model: FrictionModel::Regularized,
             substep_courant: 0.25,
         }

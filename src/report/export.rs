@@ -112,7 +112,8 @@ fn actuator_toml(a: &crate::model::ActuatorSpec) -> String {
          pwm_frequency_hz = {:e}\nduty_cycle_percent = {:e}\nfriction_static = {:e}\n\
          friction_dynamic = {:e}\noring_assembly_pressure_pa = {:e}\npolytropic_exponent = {:e}\nlaminar_band = {:e}\n\
          dead_volume_m3 = {:e}\nvalve_opening_delay_s = {:e}\nvalve_closing_delay_s = {:e}\n\
-         {bottle}leak_effective_area_m2 = {:e}\nsupply_backflow = {}\n\n",
+         {bottle}leak_effective_area_m2 = {:e}\nsupply_backflow = {}\nfriction_law = \"{}\"\n\
+         friction_velocity_scale_rad_s = {:e}\n\n",
         a.supply_pressure_pa,
         a.atmospheric_pressure_pa,
         a.gas_temperature_k,
@@ -134,6 +135,8 @@ fn actuator_toml(a: &crate::model::ActuatorSpec) -> String {
         o.valve_closing_delay_s,
         o.leak_effective_area_m2,
         o.supply_backflow,
+        o.friction_law.name(),
+        o.friction_velocity_scale_rad_s,
     )
 }
 

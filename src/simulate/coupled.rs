@@ -25,7 +25,10 @@
 //! `s = c_rate Γ(τ)`, and the friction moment is the one that stops the hinge if the capacity
 //! `d Σ(f₁P_s + f₂P_i)Ā` (at the start of the piece for the predictor, the mean of the start and
 //! end pressures for the correctors) allows it, the saturated capacity otherwise. It sticks
-//! exactly, never chatters, and has no parameter.
+//! exactly, never chatters, and has no parameter. That is the default law at rest
+//! ([`FrictionLaw::Stick`]); `[actuator] friction_law` selects the implicit regularized law or
+//! the explicit sign law instead (src/pneumatic/friction.rs; docs/calibration.md measures what
+//! the choice does to the friction boundary).
 //!
 //! **Initial state** (the paper): `x(0) = 0` (or a given modal state), both cylinders at `P_atm`.
 //!
@@ -55,8 +58,8 @@ use super::summary::{SimulationSummary, summarize};
 use crate::aeroelastic::StateSpace;
 use crate::pneumatic::cylinder::{pressure_pa, volume_m3};
 use crate::pneumatic::{
-    ActuatorState, Motion, PneumaticActuator, PneumaticError, PneumaticOptions, SwitchWindow,
-    implicit_coulomb_moment,
+    ActuatorState, FrictionLaw, Motion, PneumaticActuator, PneumaticError, PneumaticOptions,
+    SwitchWindow, explicit_sign_moment, implicit_coulomb_moment, implicit_regularized_moment,
 };
 
 /// Options of one simulation.
@@ -334,9 +337,17 @@ impl CoupledSimulation {
         };
         let cap_start = cap;
         let mut m_p = moment_guess_nm;
+        let law = self.options.pneumatic.friction_law;
+        let scale = self.actuator.params().friction_velocity_scale_rad_s;
         let fr = |m_p: f64, cap: f64| {
             if friction && s > 0.0 {
-                implicit_coulomb_moment(cap, free_rate + s * m_p, s)
+                match law {
+                    FrictionLaw::Stick => implicit_coulomb_moment(cap, free_rate + s * m_p, s),
+                    FrictionLaw::Regularized => {
+                        implicit_regularized_moment(cap, free_rate + s * m_p, s, scale)
+                    }
+                    FrictionLaw::Sign => explicit_sign_moment(cap, om0),
+                }
             } else {
                 0.0
             }
