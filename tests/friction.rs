@@ -21,35 +21,169 @@ fn simulate(model: &str, dc: &str) -> serde_json::Value {
 
 #[test]
 fn the_oring_assembly_pressure_is_the_p_s_of_the_static_friction_term() {
-    // Known answers by Eq 16, capacity d Σ (f₁ P_s + f₂ Pᵢ) Ā: P_s equal to the supply pressure
-    // is the default, to the bit; P_s = 0 is the same run as f₁ = 0, to the bit. Measured on the
-    // shipped fin at 500 m/s: with P_s = 0 the friction saw tooth is 78 % (DC 20) and 32 %
-    // (DC 40) of the frictionless one, against 0.01 % with the default.
-    let fin = common::example("clamped_fin.toml");
-    let anchor = "friction_dynamic = 0.08";
+    // Known answers by Eq 16, capacity d Σ (f₁ P_s + f₂ Pᵢ) Ā: without the key P_s is the supply
+    // pressure, to the bit; P_s = 0 is the same run as f₁ = 0, to the bit. Measured on the fin at
+    // 500 m/s: with P_s = the supply the fin is locked (saw tooth 0.01 % of the frictionless
+    // one), with P_s = 0 it is 78 % (DC 20) and 32 % (DC 40) of it.
+    let anchor = "oring_assembly_pressure_pa = 7.5e5";
+    let supply = edited_example("oring_absent", anchor, "");
     let same = edited_example(
         "oring_supply",
         anchor,
-        "friction_dynamic = 0.08\noring_assembly_pressure_pa = 5.8767e6",
+        "oring_assembly_pressure_pa = 5.8767e6",
     );
-    let zero = edited_example(
-        "oring_zero",
-        anchor,
-        "friction_dynamic = 0.08\noring_assembly_pressure_pa = 0",
-    );
-    let no_f1 = edited_example(
-        "oring_no_f1",
-        "friction_static = 0.06",
-        "friction_static = 0",
-    );
+    let zero = edited_example("oring_zero", anchor, "oring_assembly_pressure_pa = 0");
+    let no_f1 = edited_example_of_text(&zero, "friction_static = 0.06", "friction_static = 0");
     for dc in ["20", "40"] {
-        assert_eq!(simulate(&same, dc), simulate(&fin, dc), "DC {dc}");
+        let locked = simulate(&supply, dc);
+        assert_eq!(simulate(&same, dc), locked, "DC {dc}");
         let (z, f) = (simulate(&zero, dc), simulate(&no_f1, dc));
         assert_eq!(z, f, "DC {dc}");
-        let p2p = z["pitch_peak_to_peak_deg"].as_f64().unwrap();
-        let locked = simulate(&fin, dc)["pitch_peak_to_peak_deg"]
+        let p2p = |v: &serde_json::Value| v["pitch_peak_to_peak_deg"].as_f64().unwrap();
+        assert!(p2p(&z) > 100.0 * p2p(&locked), "DC {dc}: {z} vs {locked}");
+    }
+}
+
+/// The model file `path` with one text substitution, written next to it as `model_b.toml`.
+fn edited_example_of_text(path: &str, from: &str, to: &str) -> String {
+    let text = std::fs::read_to_string(path).unwrap();
+    assert!(text.contains(from), "{path} holds `{from}`");
+    let p = std::path::Path::new(path).with_file_name("model_b.toml");
+    std::fs::write(&p, text.replacen(from, to, 1)).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+#[test]
+fn the_reference_friction_saw_tooth_is_20_to_70_percent_of_the_frictionless_one() {
+    // Issue 15's calibration target on the shipped fin (O-ring pressure 7.5 bar), 500 m/s:
+    // the paper's "significantly smaller than those with no friction" but present. Measured:
+    // 57.7 % at DC 20 %, 24.2 % at DC 40 %.
+    let fin = common::example("clamped_fin.toml");
+    for dc in ["20", "40"] {
+        let with = simulate(&fin, dc)["pitch_peak_to_peak_deg"]
             .as_f64()
             .unwrap();
-        assert!(p2p > 100.0 * locked, "DC {dc}: {p2p} vs {locked}");
+        let without = json(&["simulate", &fin, "--velocity", "500", "--dc", dc, "--json"])
+            ["pitch_peak_to_peak_deg"]
+            .as_f64()
+            .unwrap();
+        let r = with / without;
+        assert!(
+            (0.2..=0.7).contains(&r),
+            "DC {dc}: {with} / {without} = {r}"
+        );
     }
+}
+
+/// `simulate` at 500 m/s with friction on a model with the given `[actuator]` friction lines.
+fn with_friction_lines(tag: &str, lines: &str, dc: &str) -> serde_json::Value {
+    let m = edited_example(tag, "oring_assembly_pressure_pa = 7.5e5", lines);
+    simulate(&m, dc)
+}
+
+#[test]
+fn the_friction_law_at_rest_is_a_key_whose_default_is_the_stick_law() {
+    // The default law is the set-valued (stick) one, to the bit. Against it, on a fin that
+    // slips every cycle (O-ring pressure 5 bar, DC 40 %, 500 m/s): the implicit regularized law
+    // converges to it as ω_ε → 0 (Leine & Nijmeijer: the smoothed law's solutions tend to the
+    // set-valued law's), and the explicit sign law, which never sticks, chatters: its saw tooth
+    // is the larger (less friction on average) and its friction moment changes sign within the
+    // slip phases.
+    let po = "oring_assembly_pressure_pa = 5e5";
+    let stick = with_friction_lines("law_default", po, "40");
+    let named = with_friction_lines(
+        "law_stick",
+        &format!("{po}\nfriction_law = \"stick\""),
+        "40",
+    );
+    assert_eq!(stick, named);
+    let p2p = |v: &serde_json::Value| v["pitch_peak_to_peak_deg"].as_f64().unwrap();
+    let mut last_gap = f64::INFINITY;
+    for w in ["1e-1", "1e-3", "1e-5"] {
+        let reg = with_friction_lines(
+            &format!("law_reg_{w}"),
+            &format!("{po}\nfriction_law = \"regularized\"\nfriction_velocity_scale_rad_s = {w}"),
+            "40",
+        );
+        let gap = (p2p(&reg) - p2p(&stick)).abs();
+        assert!(gap < last_gap, "ω_ε {w}: {gap} vs {last_gap}");
+        last_gap = gap;
+    }
+    assert!(last_gap < 0.01 * p2p(&stick), "{last_gap}");
+    let sign = with_friction_lines("law_sign", &format!("{po}\nfriction_law = \"sign\""), "40");
+    assert!(
+        p2p(&sign) > 1.5 * p2p(&stick),
+        "{} {}",
+        p2p(&sign),
+        p2p(&stick)
+    );
+}
+
+#[test]
+fn bad_friction_keys_name_the_file_the_key_and_the_allowed_values() {
+    for (tag, line, must) in [
+        (
+            "bad_law",
+            "friction_law = \"karnopp\"",
+            ["actuator.friction_law", "\"stick\""],
+        ),
+        (
+            "bad_scale",
+            "friction_velocity_scale_rad_s = 0",
+            ["actuator.friction_velocity_scale_rad_s", "1e-9 to 10 rad/s"],
+        ),
+        (
+            "bad_oring",
+            "oring_assembly_pressure_pa = -1",
+            ["actuator.oring_assembly_pressure_pa", "0 to"],
+        ),
+    ] {
+        let m = edited_example(tag, "oring_assembly_pressure_pa = 7.5e5", line);
+        let err = common::failure(&["simulate", &m, "--velocity", "500", "--friction"]);
+        assert!(
+            err.contains("model.toml") && !err.contains("panicked"),
+            "{err}"
+        );
+        for s in must {
+            assert!(err.contains(s), "`{s}` not in {err}");
+        }
+    }
+}
+
+#[test]
+fn the_reference_friction_boundary_is_above_the_frictionless_one_and_spreads_more() {
+    // Issue 15 on the shipped fin (paper criterion, 2 s runs): with friction the boundary is at
+    // least 20 % higher at DC 5, 40 and 100 % and varies more over DC ("the sensitivity of
+    // flutter velocity to the actuator hinge moment is also larger"). Measured: 572 / 540 /
+    // 548 m/s without friction, 735 / 859 / 896 m/s with it. (The whole map, with DC 25 % at
+    // 1.19 times, is in docs/calibration.md.)
+    let fin = common::example("clamped_fin.toml");
+    let v = json(&[
+        "boundary",
+        &fin,
+        "--dc",
+        "5,40,100",
+        "--both-friction",
+        "--criterion",
+        "paper",
+        "--json",
+    ]);
+    let rows = v["boundary"].as_array().unwrap();
+    let speed = |dc: f64, friction: bool| {
+        rows.iter()
+            .find(|r| r["dc_percent"].as_f64() == Some(dc) && r["friction"] == friction)
+            .and_then(|r| r["flutter_velocity_m_s"].as_f64())
+            .unwrap_or_else(|| panic!("DC {dc} friction {friction}: {rows:?}"))
+    };
+    let (mut with, mut without) = (vec![], vec![]);
+    for dc in [5.0, 40.0, 100.0] {
+        let (f, n) = (speed(dc, true), speed(dc, false));
+        assert!(f >= 1.2 * n, "DC {dc}: {f} vs {n}");
+        with.push(f);
+        without.push(n);
+    }
+    let spread = |v: &[f64]| {
+        v.iter().cloned().fold(f64::MIN, f64::max) - v.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    assert!(spread(&with) > spread(&without), "{with:?} {without:?}");
 }
