@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{example, failure, json, scratch};
+use common::{bin, edited_example, example, failure, json, scratch};
 
 #[test]
 fn paper_criterion_puts_the_dc_40_boundary_between_540_and_545_m_s() {
@@ -91,16 +91,30 @@ fn floquet_and_damping_criteria_agree_at_dc_40() {
         .expect("damping");
     assert!((uf - ud).abs() < 0.2, "floquet {uf} vs damping {ud}");
     assert_eq!(f["boundary"][0]["departure"], "complex_pair", "{f}");
-    let e = failure(&[
-        "boundary",
-        &fin,
-        "--dc",
-        "40",
-        "--criterion",
-        "floquet",
-        "--friction",
-    ]);
-    assert!(e.contains("non-smooth"), "{e}");
+    // With friction the Floquet criterion needs the stick law's tangent (issue 15); the other
+    // laws are refused per row with the reason.
+    let sign = edited_example(
+        "floquet_sign_law",
+        "oring_assembly_pressure_pa = 7.5e5",
+        "oring_assembly_pressure_pa = 7.5e5\nfriction_law = \"sign\"",
+    );
+    let out = bin()
+        .args([
+            "boundary",
+            &sign,
+            "--dc",
+            "40",
+            "--criterion",
+            "floquet",
+            "--friction",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let e = v["boundary"][0]["error"].as_str().expect("an error");
+    assert!(e.contains("stick law"), "{e}");
 }
 
 #[test]

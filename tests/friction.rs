@@ -187,3 +187,41 @@ fn the_reference_friction_boundary_is_above_the_frictionless_one_and_spreads_mor
     };
     assert!(spread(&with) > spread(&without), "{with:?} {without:?}");
 }
+
+#[test]
+fn the_floquet_boundary_with_friction_is_the_paper_criterion_s_within_one_percent() {
+    // Issue 15's exact stability with stick-slip: Newton shooting of the one-cycle map with the
+    // non-smooth monodromy (the tangent run on each step's stick or slip branch) against the
+    // independent paper criterion (time marching, first beating), on the shipped fin. Measured:
+    // DC 40 % 858.65 against 859 m/s (a complex pair: flutter riding on the stick-slip saw
+    // tooth), DC 100 % 895.25 against 896 m/s (the hinge held throughout the cycle, its rest
+    // pitch's neutral multiplier set aside).
+    let fin = common::example("clamped_fin.toml");
+    let run = |criterion: &str| {
+        json(&[
+            "boundary",
+            &fin,
+            "--dc",
+            "40,100",
+            "--friction",
+            "--criterion",
+            criterion,
+            "--json",
+        ])
+    };
+    let (f, p) = (run("floquet"), run("paper"));
+    for i in 0..2 {
+        let uf = f["boundary"][i]["flutter_velocity_m_s"]
+            .as_f64()
+            .expect("floquet");
+        let up = p["boundary"][i]["flutter_velocity_m_s"]
+            .as_f64()
+            .expect("paper");
+        assert_eq!(f["boundary"][i]["friction"], true);
+        assert!(
+            (uf - up).abs() < 0.01 * up,
+            "row {i}: floquet {uf} vs paper {up}"
+        );
+    }
+    assert_eq!(f["boundary"][0]["departure"], "complex_pair", "{f}");
+}

@@ -318,3 +318,90 @@ fn the_tangent_follows_two_corrector_passes_and_delayed_valves() {
         assert!(worst < 2e-8 * norm, "{label}: {:e}", worst / norm);
     }
 }
+
+#[test]
+fn with_friction_the_tangent_run_is_the_run_and_its_jacobian_the_central_differences() {
+    // Issue 15: the non-smooth monodromy. With the stick law every stick/slip transition falls
+    // at a step end, so the one-cycle map is piecewise smooth and the tangent run takes the
+    // derivative of the branch of the clamp each step is on (stick: the end rate held at 0;
+    // slip: the capacity's own derivative). References: `run` itself (the primal, bit for bit)
+    // and central differences of the one-cycle map (`stability::floquet::monodromy`), at a
+    // state of the steady stick-slip saw tooth of the shipped fin (DC 40 %, 800 m/s, O-ring
+    // 7.5 bar), after a 1 s run.
+    let (sys, options) = clamped_fin();
+    let options = SimulationOptions {
+        friction: true,
+        duration_s: 1.0,
+        ..options
+    };
+    let period = 1.0 / sys.model.actuator.expect("actuator").pwm_frequency_hz;
+    let mut sim = setup(&sys, 800.0, &DutyCommand::Step(0.4), options).expect("set-up");
+    assert!(sim.has_tangent());
+    let warm = sim.run().expect("runs");
+    sim.restart_from(warm.final_state.clone(), warm.final_gas, period)
+        .expect("ok");
+    let r = sim.clone().run().expect("runs");
+    let t = sim
+        .clone()
+        .run_with_tangent()
+        .expect("runs")
+        .expect("inside the guards");
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&t.final_state), bits(&r.final_state));
+    assert_eq!(t.final_gas, r.final_gas);
+    let steps = (period / options_dt(&sim)).round() as usize;
+    assert!(
+        t.slipping_pieces > 0 && t.slipping_pieces < steps,
+        "stick and slip in the cycle: {} of {steps}",
+        t.slipping_pieces
+    );
+    let n2 = warm.final_state.len();
+    let m = n2 + 2;
+    let mut z = warm.final_state.clone();
+    z.extend_from_slice(&warm.final_gas.gas_mass_kg);
+    let scales: Vec<f64> = z.iter().map(|v| v.abs().max(1e-12)).collect();
+    let template = warm.final_gas;
+    let mut map_sim = sim.clone();
+    let mut map = |x: &[f64], out: &mut [f64]| -> Result<(), String> {
+        let mut g = template;
+        g.gas_mass_kg = [x[n2], x[n2 + 1]];
+        map_sim
+            .restart_from(x[..n2].to_vec(), g, period)
+            .map_err(|e| e.to_string())?;
+        let r = map_sim.run().map_err(|e| e.to_string())?;
+        out[..n2].copy_from_slice(&r.final_state);
+        out[n2..].copy_from_slice(&r.final_gas.gas_mass_kg);
+        Ok(())
+    };
+    let exact = &t.jacobian;
+    let re = floquet_report(exact.as_ref(), period).expect("eigen");
+    let mut worst = vec![];
+    for rel in [1e-6, 1e-7] {
+        let fd = monodromy(&mut map, &z, &scales, rel).expect("monodromy");
+        let (mut entry, mut norm) = (0.0f64, 0.0f64);
+        for i in 0..m {
+            for j in 0..m {
+                let s = scales[j] / scales[i];
+                entry = entry.max(((exact[(i, j)] - fd[(i, j)]) * s).abs());
+                norm = norm.max((fd[(i, j)] * s).abs());
+            }
+        }
+        let rf = floquet_report(fd.as_ref(), period).expect("eigen");
+        let mu = (re.largest_modulus - rf.largest_modulus).abs();
+        println!(
+            "friction, h = {rel:e}: scaled entries differ by {:.1e} of the largest; max|μ| \
+             {:.9} exact, {:.9} differences",
+            entry / norm,
+            re.largest_modulus,
+            rf.largest_modulus
+        );
+        worst.push((entry / norm, mu));
+    }
+    // Measured: 1.6e-8 (h = 1e-6) and 1.9e-7 (1e-7, the differences' noise) of the largest
+    // entry; max|μ| 0.3567405 both ways to 3e-8.
+    assert!(worst[0].0 < 1e-7 && worst[0].1 < 1e-7, "{worst:?}");
+}
+
+fn options_dt(sim: &pneuflutter::simulate::CoupledSimulation) -> f64 {
+    sim.options().time_step_s
+}

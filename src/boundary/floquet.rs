@@ -12,9 +12,14 @@
 //! equivalent spring can show) or as a complex pair (flutter riding on the saw tooth) — is
 //! reported.
 //!
-//! Limits: friction makes `F` non-smooth (stick-slip), a finite supply bottle drains (no
-//! periodic orbit), and the polytropic gas adds its `P/ρⁿ` states — the first two are refused
-//! with a clear error; the gas of the paper (isothermal, infinite supply) is the default.
+//! **Friction** (the stick law, issue 15): the time stepping puts every stick/slip transition
+//! at a step end, so the one-cycle map is continuous and piecewise smooth — on each step the
+//! friction moment is on its stick branch or one of its slip branches — and its derivative is
+//! the tangent run's, with the branch derivative of the clamp (src/simulate/coupled/tangent.rs).
+//!
+//! Limits: a finite supply bottle drains (no periodic orbit), the polytropic gas adds its
+//! `P/ρⁿ` states and the regularized and sign friction laws have no tangent — refused with a
+//! clear error; the gas of the paper (isothermal, infinite supply) is the default.
 
 use std::cell::Cell;
 
@@ -24,7 +29,7 @@ use serde::Serialize;
 use super::bisect::{Sample, bracket_and_bisect};
 use super::frequency::dominant_frequency_hz;
 use crate::aeroelastic::project_off;
-use crate::pneumatic::ActuatorState;
+use crate::pneumatic::{ActuatorState, FrictionLaw};
 use crate::simulate::classify::sample_at;
 use crate::simulate::{DutyCommand, Response, SimulationError, SimulationOptions, setup};
 use crate::stability::floquet::{
@@ -146,10 +151,10 @@ pub fn floquet_at(
     simulation: &SimulationOptions,
     opts: &FloquetOptions,
 ) -> Result<FloquetPoint, FloquetCriterionError> {
-    if simulation.friction {
+    if simulation.friction && simulation.pneumatic.friction_law != FrictionLaw::Stick {
         return Err(FloquetCriterionError::NotPeriodic(
-            "O-ring friction makes the one-cycle map non-smooth (stick-slip); use the paper or \
-             damping criterion with friction",
+            "the Floquet criterion with O-ring friction is implemented for the stick law \
+             (friction_law = \"stick\"); use the paper or damping criterion with the others",
         ));
     }
     if simulation.pneumatic.supply_bottle_volume_m3.is_some() {
@@ -282,6 +287,8 @@ pub fn floquet_at(
     };
     let mut tangent_sim = sim.clone();
     let exact = opts.monodromy == MonodromyMethod::Tangent && tangent_sim.has_tangent();
+    // Slipping pieces of the last tangent cycle (friction: 0 is a fin held throughout).
+    let slips = Cell::new(usize::MAX);
     let mut map = |z: &[f64], out: &mut [f64]| -> Result<(), SimulationError> {
         evaluations.set(evaluations.get() + 1);
         sim.restart_from(start_state(z), start_gas(z), period)?;
@@ -301,6 +308,7 @@ pub fn floquet_at(
         match tangent_sim.run_with_tangent()? {
             // The quotient map's Jacobian P J P (P off the neutral translations).
             Some(mut t) => {
+                slips.set(t.slipping_pieces);
                 let m = t.jacobian.nrows();
                 let mut col = vec![0.0; m];
                 for j in 0..m {
@@ -367,7 +375,10 @@ pub fn floquet_at(
         }
         Err(e) => return Err(e.into()),
     };
-    let report = floquet_report(m.as_ref(), period)?;
+    let mut report = floquet_report(m.as_ref(), period)?;
+    if simulation.friction && exact && slips.get() == 0 {
+        report = without_the_held_pitch(report)?;
+    }
     Ok(FloquetPoint {
         velocity_m_s: u,
         largest_modulus: report.largest_modulus,
@@ -383,6 +394,53 @@ pub fn floquet_at(
             g.gas_mass_kg = [orbit.x[n2], orbit.x[n2 + 1]];
             g
         },
+    })
+}
+
+/// The report of a cycle the friction held throughout, without the multiplier of its rest
+/// pitch: a held fin rests at any pitch whose moment stays within the capacity, a continuum of
+/// periodic orbits, so the monodromy has a multiplier 1 along it (round-off puts it a few ulps
+/// either side) that is neither flutter nor decay. The nearest real multiplier to 1 is dropped;
+/// the rest (the structure with the hinge held) decide. An error if none is within 1e-6 of 1.
+fn without_the_held_pitch(
+    report: crate::stability::floquet::FloquetReport,
+) -> Result<crate::stability::floquet::FloquetReport, FloquetCriterionError> {
+    use crate::stability::floquet::MultiplierKind;
+    let mut multipliers = report.multipliers;
+    let neutral = multipliers
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| m.kind == MultiplierKind::RealPositive)
+        .min_by(|a, b| {
+            (a.1.modulus - 1.0)
+                .abs()
+                .total_cmp(&(b.1.modulus - 1.0).abs())
+        })
+        .filter(|(_, m)| (m.modulus - 1.0).abs() < 1e-6)
+        .map(|(i, _)| i)
+        .ok_or(FloquetCriterionError::NotPeriodic(
+            "a fin the friction holds throughout the cycle has no multiplier 1 along its rest \
+             pitch (not a held orbit)",
+        ))?;
+    multipliers.remove(neutral);
+    let top = *multipliers
+        .first()
+        .ok_or(FloquetCriterionError::NotPeriodic(
+            "no multiplier left besides the held pitch's",
+        ))?;
+    Ok(crate::stability::floquet::FloquetReport {
+        largest_modulus: top.modulus,
+        frequency_hz: top.frequency_hz,
+        exponent_per_s: top.exponent_per_s,
+        damping_ratio: top.damping_ratio,
+        departure: match top.kind {
+            MultiplierKind::RealPositive => Departure::PlusOne,
+            MultiplierKind::RealNegative => Departure::MinusOne,
+            MultiplierKind::ComplexPair => Departure::ComplexPair,
+        },
+        stable: top.modulus < 1.0,
+        multipliers,
+        ..report
     })
 }
 
@@ -453,6 +511,8 @@ fn nearest_harmonic(measured: f64, folded: f64, f_p: f64) -> f64 {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FloquetBoundary {
     pub dc_percent: f64,
+    /// Whether the runs had O-ring friction.
+    pub friction: bool,
     /// Midpoint of the final bracket, m/s; `None` if stable up to the maximum or when no stable
     /// velocity lies below the first unstable one.
     pub flutter_velocity_m_s: Option<f64>,
@@ -536,6 +596,7 @@ pub fn floquet_boundary(
     };
     Ok(FloquetBoundary {
         dc_percent: super::percent(dc),
+        friction: p.simulation.friction,
         flutter_velocity_m_s: c.velocity_m_s,
         bracket_m_s: c.bracket_m_s,
         at_sweep_start: c.at_sweep_start,

@@ -35,7 +35,8 @@ pub enum Criterion {
     /// `--tolerance`.
     Damping,
     /// Floquet multipliers of the periodic orbit: Newton shooting of the exact one-cycle map,
-    /// finite-difference monodromy; `max|μ| = 1` bisected to `--tolerance` (no friction).
+    /// finite-difference monodromy; `max|μ| = 1` bisected to `--tolerance` (with friction: the
+    /// stick law, its tangent taking each step's stick or slip branch).
     Floquet,
 }
 
@@ -199,7 +200,7 @@ impl From<&FloquetBoundary> for Row {
     fn from(b: &FloquetBoundary) -> Self {
         Self {
             dc_percent: b.dc_percent,
-            friction: false,
+            friction: b.friction,
             flutter_velocity_m_s: b.flutter_velocity_m_s,
             frequency_hz: b.frequency_hz,
             response_at_boundary: None,
@@ -657,11 +658,6 @@ pub fn run(a: Args) -> Result<()> {
                 );
             }
             Criterion::Floquet => {
-                if friction {
-                    anyhow::bail!(
-                        "--criterion floquet: O-ring friction makes the one-cycle map non-smooth (stick-slip); allowed with --no-friction (use --criterion paper or damping with friction)"
-                    );
-                }
                 let protocol = FloquetProtocol {
                     velocity_start_m_s: start,
                     velocity_max_m_s: max,
@@ -993,9 +989,6 @@ pub(crate) fn boundary_row(
             )
             .map(|b| Row::from(&b))
             .map_err(anyhow::Error::from),
-            Criterion::Floquet if friction => Err(anyhow::anyhow!(
-                "the Floquet criterion with friction: O-ring friction makes the one-cycle map non-smooth (stick-slip); allowed without friction (use the paper or damping criterion with friction)"
-            )),
             Criterion::Floquet => floquet_boundary(
                 sys,
                 dc,

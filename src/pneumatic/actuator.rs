@@ -832,6 +832,28 @@ impl PneumaticActuator {
         Ok((m, grad))
     }
 
+    /// The Eq 16 capacity [`Self::friction_capacity_nm`] and its derivatives with respect to
+    /// the two gas masses and the pitch, `(C, [∂C/∂G₀, ∂C/∂G₁, ∂C/∂θ])`: `C` is affine in the
+    /// pressures (`∂C/∂Pᵢ = f₂ Ā d`), with `∂P/∂G = n P/G`, `∂P/∂V = −n P/V`.
+    pub fn friction_capacity_gradient(
+        &self,
+        state: &ActuatorState,
+        pitch_rad: f64,
+    ) -> Result<(f64, [f64; 3]), PneumaticError> {
+        let p = &self.params;
+        let pr = self.pressures_pa(state, pitch_rad)?;
+        let cap = self.friction_capacity_from_pressures(pr);
+        let k = p.friction_dynamic * p.piston_area_m2 * p.arm_m;
+        let n = p.polytropic_exponent;
+        let mut grad = [0.0; 3];
+        for (i, &pi) in pr.iter().enumerate() {
+            let v = cylinder::volume_m3(p, i, pitch_rad)?;
+            grad[i] = k * n * pi / state.gas_mass_kg[i];
+            grad[2] += k * (-n * pi / v) * self.constants.volume_slope[i];
+        }
+        Ok((cap, grad))
+    }
+
     /// Each cylinder's smallest volume at the step's start, middle and end pitch, or the
     /// error of the first of those volumes (in that order, cylinder 0 first) below the minimum.
     #[inline(always)]

@@ -36,7 +36,9 @@
 use faer::Mat;
 
 use super::CoupledSimulation;
-use crate::pneumatic::{ActuatorState, Motion, PneumaticError, SwitchWindow};
+use crate::pneumatic::{
+    ActuatorState, FrictionLaw, Motion, PneumaticError, SwitchWindow, implicit_coulomb_moment,
+};
 use crate::simulate::SimulationError;
 
 /// One run with its tangent.
@@ -48,6 +50,9 @@ pub struct TangentRun {
     pub final_gas: ActuatorState,
     /// `∂z_end/∂z_start`, `z = {ξ, ξ', G₀, G₁}`, `(n + 2)` square.
     pub jacobian: Mat<f64>,
+    /// Pieces whose friction moment was on a slip branch (the full capacity); 0 without
+    /// friction, and for a fin the friction held throughout.
+    pub slipping_pieces: usize,
 }
 
 /// The tangent columns of the state (column `c` = derivative with respect to `z_start[c]`).
@@ -67,12 +72,45 @@ struct Tangent {
     dm_new: Vec<f64>,
     dgas_new: [Vec<f64>; 2],
     dend: [Vec<f64>; 2],
+    /// The friction moment's tangent, and the capacity's at the piece start and of a pass.
+    dmf: Vec<f64>,
+    /// `δv` of the free end rate with the pressure moment, `δθ'_free + s δM_p`.
+    dv: Vec<f64>,
+    dcap_start: Vec<f64>,
+    dcap: Vec<f64>,
+}
+
+/// The set-valued friction moment `−clamp(v/s, −C, C)` ([`implicit_coulomb_moment`]) and its
+/// tangent from those of `v` (the free end rate with the pressure moment) and `C`: the stick
+/// branch `−δv/s` inside the capacity, `∓δC` on the slip branches.
+#[inline]
+fn friction_tangent(
+    cap: f64,
+    v: f64,
+    s: f64,
+    dv: &[f64],
+    dcap: &[f64],
+    out: &mut [f64],
+) -> (f64, bool) {
+    let r = v / s;
+    for (c, o) in out.iter_mut().enumerate() {
+        *o = if r > cap {
+            -dcap[c]
+        } else if r < -cap {
+            dcap[c]
+        } else {
+            -dv[c] / s
+        };
+    }
+    (implicit_coulomb_moment(cap, v, s), r > cap || r < -cap)
 }
 
 impl CoupledSimulation {
-    /// Whether [`Self::run_with_tangent`] applies (the paper's set-up without friction).
+    /// Whether [`Self::run_with_tangent`] applies (the paper's set-up, without friction or with
+    /// the set-valued stick law).
     pub fn has_tangent(&self) -> bool {
-        self.actuator.has_tangent() && !self.friction_on()
+        self.actuator.has_tangent()
+            && (!self.friction_on() || self.options.pneumatic.friction_law == FrictionLaw::Stick)
     }
 
     /// [`Self::run`] without the history, with the derivative of the end state with respect to
@@ -83,8 +121,8 @@ impl CoupledSimulation {
             return Err(SimulationError::InvalidOption {
                 name: "tangent",
                 value: f64::NAN,
-                allowed: "the paper's set-up (isothermal gas, infinite supply, no leak, no \
-                          friction)",
+                allowed: "the paper's set-up (isothermal gas, infinite supply, no leak; \
+                          friction only with the stick law)",
             });
         }
         let dt = self.options.time_step_s;
@@ -126,7 +164,13 @@ impl CoupledSimulation {
             dm_new: vec![0.0; m],
             dgas_new: [vec![0.0; m], vec![0.0; m]],
             dend: [vec![0.0; m], vec![0.0; m]],
+            dmf: vec![0.0; m],
+            dv: vec![0.0; m],
+            dcap_start: vec![0.0; m],
+            dcap: vec![0.0; m],
         };
+        let friction = self.friction_on();
+        let mut slipping_pieces = 0;
         for c in 0..m {
             let dg = [tg.dgas[0][c], tg.dgas[1][c]];
             tg.dguess[c] = grad[0] * dg[0] + grad[1] * dg[1] + grad[2] * tg.dth[c];
@@ -153,7 +197,7 @@ impl CoupledSimulation {
                 let tau = end - t;
                 let l = self.stepper.length(tau)?;
                 let st = &self.stepper;
-                // The piece of `run` (no friction), with the tangent alongside.
+                // The piece of `run`, with the tangent alongside.
                 let (free_pitch, free_rate) = st.free_with_outputs(l, &x, &mut free);
                 st.free_block(l, tg.dx.as_ref(), tg.dfree.as_mut());
                 for c in 0..m {
@@ -161,19 +205,55 @@ impl CoupledSimulation {
                 }
                 let (sp, s) = (st.pitch_per_moment(l), st.rate_per_moment(l));
                 let end_of = |u: f64| (free_pitch + sp * u, free_rate + s * u);
-                let m_f = 0.0;
                 let mut m_p = guess;
                 tg.dm.copy_from_slice(&tg.dguess);
-                let mut end_pr = end_of(m_p + m_f);
                 let start_gas = gas;
                 let (th_s, om_s) = outputs;
+                // The friction of `run`'s piece: the capacity at the start for the predictor,
+                // the mean of the start and end capacities for the correctors.
+                let (cap_start, gcs) = if friction {
+                    match self.actuator.friction_capacity_gradient(&gas, th_s) {
+                        Ok(v) => v,
+                        Err(PneumaticError::PistonBottomedOut { .. }) => return Ok(None),
+                        Err(e) => return Err(e.into()),
+                    }
+                } else {
+                    (0.0, [0.0; 3])
+                };
+                let frictional = friction && s > 0.0;
+                let mut m_f = 0.0;
+                let mut slipping = false;
+                tg.dmf.fill(0.0);
+                if frictional {
+                    for c in 0..m {
+                        tg.dcap_start[c] =
+                            gcs[0] * tg.dgas[0][c] + gcs[1] * tg.dgas[1][c] + gcs[2] * tg.dth[c];
+                        tg.dv[c] = tg.dfr[c] + s * tg.dm[c];
+                    }
+                    (m_f, slipping) = friction_tangent(
+                        cap_start,
+                        free_rate + s * m_p,
+                        s,
+                        &tg.dv,
+                        &tg.dcap_start,
+                        &mut tg.dmf,
+                    );
+                }
+                let mut end_pr = end_of(m_p + m_f);
                 for pass in 0..self.options.corrections {
                     if pass > 0 {
                         gas = start_gas;
                     }
+                    // Without friction the moment's tangent alone (the smooth case's
+                    // operations, bit for bit).
                     for c in 0..m {
-                        tg.dend[0][c] = tg.dfp[c] + sp * tg.dm[c];
-                        tg.dend[1][c] = tg.dfr[c] + s * tg.dm[c];
+                        let du = if frictional {
+                            tg.dm[c] + tg.dmf[c]
+                        } else {
+                            tg.dm[c]
+                        };
+                        tg.dend[0][c] = tg.dfp[c] + sp * du;
+                        tg.dend[1][c] = tg.dfr[c] + s * du;
                     }
                     let motion = Motion::Hermite {
                         pitch_start_rad: th_s,
@@ -206,18 +286,51 @@ impl CoupledSimulation {
                         tg.dm_new[c] = dot(&jac[2]);
                     }
                     std::mem::swap(&mut tg.dm, &mut tg.dm_new);
+                    if friction {
+                        let (cap_end, gce) =
+                            match self.actuator.friction_capacity_gradient(&gas, end_pr.0) {
+                                Ok(v) => v,
+                                Err(PneumaticError::PistonBottomedOut { .. }) => return Ok(None),
+                                Err(e) => return Err(e.into()),
+                            };
+                        let cap = 0.5 * (cap_start + cap_end);
+                        if frictional {
+                            for c in 0..m {
+                                tg.dcap[c] = 0.5
+                                    * (tg.dcap_start[c]
+                                        + gce[0] * tg.dgas_new[0][c]
+                                        + gce[1] * tg.dgas_new[1][c]
+                                        + gce[2] * tg.dend[0][c]);
+                                tg.dv[c] = tg.dfr[c] + s * tg.dm[c];
+                            }
+                            (m_f, slipping) = friction_tangent(
+                                cap,
+                                free_rate + s * m_p,
+                                s,
+                                &tg.dv,
+                                &tg.dcap,
+                                &mut tg.dmf,
+                            );
+                        }
+                    }
                     end_pr = end_of(m_p + m_f);
                 }
+                slipping_pieces += usize::from(slipping);
                 finite = st.add_input_checked(l, &free, m_p + m_f, &mut next);
                 for c in 0..m {
+                    let du = if frictional {
+                        tg.dm[c] + tg.dmf[c]
+                    } else {
+                        tg.dm[c]
+                    };
                     st.add_input(
                         l,
                         &tg.dfree.col_as_slice(c)[..n2],
-                        tg.dm[c],
+                        du,
                         tg.dx.col_as_slice_mut(c),
                     );
-                    tg.dth[c] = tg.dfp[c] + sp * tg.dm[c];
-                    tg.dom[c] = tg.dfr[c] + s * tg.dm[c];
+                    tg.dth[c] = tg.dfp[c] + sp * du;
+                    tg.dom[c] = tg.dfr[c] + s * du;
                 }
                 std::mem::swap(&mut tg.dgas, &mut tg.dgas_new);
                 tg.dguess.copy_from_slice(&tg.dm);
@@ -256,6 +369,7 @@ impl CoupledSimulation {
             final_state: x,
             final_gas: gas,
             jacobian,
+            slipping_pieces,
         }))
     }
 }
