@@ -296,7 +296,7 @@ pub(super) fn fig4(ctx: &Ctx) -> Result<Vec<Figure>> {
 #[derive(Clone, Copy)]
 enum Task {
     Paper { dc: f64, friction: bool },
-    Floquet { dc: f64 },
+    Floquet { dc: f64, friction: bool },
     Equivalent { dc: f64 },
 }
 
@@ -343,7 +343,11 @@ pub(super) fn figs5_6(ctx: &Ctx) -> Result<Vec<Figure>> {
             friction: false,
         });
         tasks.push(Task::Paper { dc, friction: true });
-        tasks.push(Task::Floquet { dc });
+        tasks.push(Task::Floquet {
+            dc,
+            friction: false,
+        });
+        tasks.push(Task::Floquet { dc, friction: true });
         tasks.push(Task::Equivalent { dc });
     }
     let done: Vec<Done> = tasks
@@ -352,9 +356,13 @@ pub(super) fn figs5_6(ctx: &Ctx) -> Result<Vec<Figure>> {
             Task::Paper { dc, friction } => {
                 Done::Row(boundary_row(&sys, dc, Criterion::Paper, friction, &search))
             }
-            Task::Floquet { dc } => {
-                Done::Row(boundary_row(&sys, dc, Criterion::Floquet, false, &search))
-            }
+            Task::Floquet { dc, friction } => Done::Row(boundary_row(
+                &sys,
+                dc,
+                Criterion::Floquet,
+                friction,
+                &search,
+            )),
             Task::Equivalent { dc } => Done::Equivalent(
                 equivalent_boundary(
                     &sys,
@@ -370,6 +378,7 @@ pub(super) fn figs5_6(ctx: &Ctx) -> Result<Vec<Figure>> {
     let mut paper = Vec::new();
     let mut friction = Vec::new();
     let mut floquet = Vec::new();
+    let mut floquet_friction = Vec::new();
     let mut equivalent = Vec::new();
     for (t, d) in tasks.iter().zip(&done) {
         match (t, d) {
@@ -380,7 +389,13 @@ pub(super) fn figs5_6(ctx: &Ctx) -> Result<Vec<Figure>> {
                 Done::Row(r),
             ) => paper.push(r),
             (Task::Paper { friction: true, .. }, Done::Row(r)) => friction.push(r),
-            (Task::Floquet { .. }, Done::Row(r)) => floquet.push(r),
+            (
+                Task::Floquet {
+                    friction: false, ..
+                },
+                Done::Row(r),
+            ) => floquet.push(r),
+            (Task::Floquet { friction: true, .. }, Done::Row(r)) => floquet_friction.push(r),
             (Task::Equivalent { .. }, Done::Equivalent(r)) => match r {
                 Ok(points) => equivalent.extend(points.iter().cloned()),
                 Err(e) => anyhow::bail!("{e:#}"),
@@ -397,9 +412,13 @@ pub(super) fn figs5_6(ctx: &Ctx) -> Result<Vec<Figure>> {
     // Fig 5.
     let mut fig5 = Figure::new(5, FIG5);
     let (p, f, q) = (curve(&paper), curve(&friction), curve(&floquet));
+    // The exact boundary of the stick-slip orbit; a DC whose search did not resolve is left out
+    // of the curve (its row in reproduce.json says why).
+    let qf = curve(&floquet_friction);
     ctx.csv(&mut fig5, "fig05_paper_no_friction", &curve_table(&p))?;
     ctx.csv(&mut fig5, "fig05_paper_friction", &curve_table(&f))?;
     ctx.csv(&mut fig5, "fig05_floquet_no_friction", &curve_table(&q))?;
+    ctx.csv(&mut fig5, "fig05_floquet_friction", &curve_table(&qf))?;
     let mut plot = Plot::new(
         "Fig 5: flutter velocity vs DC, no friction and friction",
         "duty cycle (%)",
@@ -412,6 +431,9 @@ pub(super) fn figs5_6(ctx: &Ctx) -> Result<Vec<Figure>> {
         plot = plot
             .line("friction (paper criterion)", f.clone())
             .points("", f.clone());
+    }
+    if !qf.is_empty() {
+        plot = plot.points("friction (Floquet, stick law)", qf.clone());
     }
     ctx.plot(&mut fig5, "fig05_flutter_vs_dc", &plot)?;
     let lowest = min_at(&p);
@@ -445,19 +467,35 @@ pub(super) fn figs5_6(ctx: &Ctx) -> Result<Vec<Figure>> {
         .iter()
         .filter(|r| r.flutter_velocity_m_s.is_none() && r.error.is_none())
         .count();
-    let ratios: Vec<f64> = paper
+    // (DC, friction / no-friction boundary) where both exist.
+    let ratios: Vec<(f64, f64)> = paper
         .iter()
         .zip(&friction)
-        .filter_map(|(a, b)| Some(b.flutter_velocity_m_s? / a.flutter_velocity_m_s?))
+        .filter_map(|(a, b)| {
+            Some((
+                a.dc_percent,
+                b.flutter_velocity_m_s? / a.flutter_velocity_m_s?,
+            ))
+        })
         .collect();
-    let min_ratio = ratios.iter().copied().fold(f64::INFINITY, f64::min);
+    let (min_dc, min_ratio) = ratios
+        .iter()
+        .copied()
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap_or((f64::NAN, f64::INFINITY));
     let all_ratio = ratios.len() == dcs.len();
+    let held = no_flutter == dcs.len();
     let (ours, verdict) = if all_ratio {
         (
-            format!("+{:.1} % at least (every DC)", 100.0 * (min_ratio - 1.0)),
+            format!(
+                "+{:.1} % at least (DC {min_dc:.0} %; {} of {} DCs ≥ +20 %)",
+                100.0 * (min_ratio - 1.0),
+                ratios.iter().filter(|r| r.1 >= 1.2).count(),
+                dcs.len()
+            ),
             Verdict::of(min_ratio >= 1.2),
         )
-    } else if no_flutter == dcs.len() {
+    } else if held {
         (
             format!(
                 "no flutter with friction up to {:.0} m/s at any DC (the fin is held)",
@@ -468,7 +506,7 @@ pub(super) fn figs5_6(ctx: &Ctx) -> Result<Vec<Figure>> {
     } else {
         (
             format!(
-                "{} of {} DCs flutter with friction (lowest ratio +{:.1} %)",
+                "{} of {} DCs flutter with friction (lowest ratio +{:.1} % at DC {min_dc:.0} %)",
                 ratios.len(),
                 dcs.len(),
                 100.0 * (min_ratio - 1.0)
@@ -481,7 +519,11 @@ pub(super) fn figs5_6(ctx: &Ctx) -> Result<Vec<Figure>> {
         "+20 % and more",
         ours,
         verdict,
-        "friction holds the fin: the boundary is beyond the sweep, so the +20 % holds as a bound but Fig 5's friction curve does not exist (docs/calibration.md, \"Friction\")",
+        if held {
+            "friction holds the fin: the boundary is beyond the sweep, so the +20 % holds as a bound but Fig 5's friction curve does not exist (docs/calibration.md, \"Friction\")"
+        } else {
+            "where a DC falls short, the model's 2 s run reads a slow stick-slip transient as beating (longer runs converge; the Floquet criterion with friction does not depend on the run length): docs/calibration.md, \"Friction\""
+        },
     ));
     let (sp, sf) = (spread(&p), spread(&f));
     fig5.statements.push(Statement::new(
