@@ -26,6 +26,7 @@ pub mod geometry;
 pub mod linalg;
 pub mod linear_flutter;
 pub mod model;
+pub mod nastran;
 pub mod pk_flutter;
 pub mod pneumatic;
 pub mod report;
