@@ -30,4 +30,11 @@ pub enum ModelError {
         value: String,
         table_error: Box<crate::aero::tabulated::TabulatedError>,
     },
+    #[error("{file}: key `{key}` = \"{value}\": {op4_error}")]
+    Op4 {
+        file: PathBuf,
+        key: String,
+        value: String,
+        op4_error: Box<crate::nastran::op4::Op4Error>,
+    },
 }

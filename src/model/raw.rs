@@ -122,17 +122,29 @@ pub struct RawModalStructure {
     /// One name per generalized coordinate (n entries).
     pub mode_names: Vec<String>,
     /// Generalized mass `Mn`, symmetric positive definite.
-    pub mass: Vec<Vec<f64>>,
+    pub mass: RawMatrix,
     /// Generalized viscous damping `Bn` (default zero).
-    pub damping: Option<Vec<Vec<f64>>>,
+    pub damping: Option<RawMatrix>,
     /// Generalized stiffness `Kn`.
-    pub stiffness: Vec<Vec<f64>>,
+    pub stiffness: RawMatrix,
+    /// The OP4 file of the matrices given by name (relative to the model file).
+    pub op4: Option<String>,
+    /// The unit system of the matrices and of an OP4 QHH: "si" (default) or "in_lbf_s".
+    pub units: Option<String>,
     /// Structural damping g of the p-k and k methods.
     #[serde(default)]
     pub structural_damping_g: f64,
     /// Relative fin-root pitch per unit generalized coordinate, rad (n entries): the pitch
     /// output row and the hinge moment's generalized force vector of the time simulation.
     pub hinge_pitch: Option<Vec<f64>>,
+}
+
+/// A matrix of `[structure.modal]`: an array of rows, or the name of a matrix in its `op4` file.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum RawMatrix {
+    Rows(Vec<Vec<f64>>),
+    Op4(String),
 }
 
 /// The classic two-degree-of-freedom typical section (heave and pitch), in the
@@ -234,6 +246,12 @@ pub struct RawAerodynamics {
     pub reference_semichord_m: Option<f64>,
     /// The `.qtab` file of `theory = "tabulated"`, relative to the model file.
     pub q_table: Option<String>,
+    /// Or an OP4 file holding the QHH (relative to the model file) ...
+    pub q_op4: Option<String>,
+    /// ... its matrix name (default "QHH") ...
+    pub q_matrix: Option<String>,
+    /// ... and the (Mach, k) pair of each block of n columns, in the QHH's column order.
+    pub q_mach_k: Option<Vec<Vec<f64>>>,
     /// Roger lag roots of the RFA: a list of reduced frequencies (default 0.05, 0.15, 0.4,
     /// 1.0), a count of lags to search, or "auto" (four, searched).
     pub rfa_lags: Option<RawLags>,

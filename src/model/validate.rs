@@ -13,6 +13,8 @@ use super::spec::*;
 use crate::aero::mach_tables::MachTables;
 use crate::atmosphere::{self, MAX_ALTITUDE_M, MIN_ALTITUDE_M};
 use crate::geometry::Planform;
+use crate::nastran::op4::{Op4Error, Op4Matrix};
+use crate::nastran::units::Units;
 use crate::pneumatic::PneumaticOptions;
 
 /// Read, parse and validate a model file.
@@ -183,8 +185,9 @@ impl Checker {
     }
 
     fn model(&self, raw: RawModel) -> Result<Model, ModelError> {
+        let units = self.units(raw.structure.modal.as_ref())?;
         let structure = self.structure(raw.structure)?;
-        let (aero, q_table) = self.aero(raw.aerodynamics, &structure)?;
+        let (aero, q_table) = self.aero(raw.aerodynamics, &structure, units)?;
         let flight = self.flight(raw.flight)?;
         let actuator = raw
             .actuator
@@ -447,6 +450,7 @@ impl Checker {
         &self,
         a: RawAerodynamics,
         s: &StructureSpec,
+        units: Units,
     ) -> Result<(AeroSpec, Option<QTableSpec>), ModelError> {
         let k = |s: &str| format!("aerodynamics.{s}");
         let theory = match (a.theory.as_str(), s) {
@@ -501,26 +505,64 @@ impl Checker {
         if !(1..=8).contains(&a.gauss_points) {
             return Err(self.out_of_range(&k("gauss_points"), a.gauss_points, "1 to 8"));
         }
-        let q_table = match (theory, &a.q_table, s) {
-            (AeroTheory::Tabulated, Some(file), StructureSpec::Modal(m)) => {
+        let q_table = match (theory, &a.q_table, &a.q_op4, s) {
+            (_, Some(_), Some(file), _) => {
+                return Err(self.out_of_range(
+                    &k("q_op4"),
+                    format!("\"{file}\""),
+                    "either q_table (a .qtab file) or q_op4 (an OP4 file with the QHH), not both",
+                ));
+            }
+            (AeroTheory::Tabulated, None, Some(file), StructureSpec::Modal(m)) => {
+                Some(self.q_op4(&a, file, m.mode_names.len(), units)?)
+            }
+            (AeroTheory::Tabulated, Some(file), None, StructureSpec::Modal(m)) => {
+                if units != Units::Si {
+                    return Err(self.out_of_range(
+                        "structure.modal.units",
+                        "\"in_lbf_s\"",
+                        "\"si\" with a .qtab q_table (the .qtab format is SI, per Pa); in-lbf-s needs the QHH from an OP4 file (aerodynamics.q_op4)",
+                    ));
+                }
                 Some(self.q_table(file, m.mode_names.len())?)
             }
-            (AeroTheory::Tabulated, None, _) => {
+            (AeroTheory::Tabulated, None, None, _) => {
                 return Err(ModelError::Missing {
                     file: self.file.clone(),
                     key: k("q_table"),
-                    why: "theory = \"tabulated\" reads Q(ik) from a .qtab file (path relative to the model file)".into(),
+                    why: "theory = \"tabulated\" reads Q(ik) from a .qtab file, or from an OP4 file's QHH with q_op4 (paths relative to the model file)".into(),
                 });
             }
-            (_, Some(file), _) => {
+            (_, Some(file), _, _) => {
                 return Err(self.out_of_range(
                     &k("q_table"),
                     format!("\"{file}\""),
                     "only with theory = \"tabulated\" (remove the key)",
                 ));
             }
+            (_, _, Some(file), _) => {
+                return Err(self.out_of_range(
+                    &k("q_op4"),
+                    format!("\"{file}\""),
+                    "only with theory = \"tabulated\" (remove the key)",
+                ));
+            }
             _ => None,
         };
+        if a.q_op4.is_none() {
+            for (key, given) in [
+                ("q_matrix", a.q_matrix.is_some()),
+                ("q_mach_k", a.q_mach_k.is_some()),
+            ] {
+                if given {
+                    return Err(self.out_of_range(
+                        &k(key),
+                        "given",
+                        "only with q_op4 = \"FILE.op4\" (the QHH from an OP4 file; remove the key)",
+                    ));
+                }
+            }
+        }
         let b = match (&q_table, a.reference_semichord_m) {
             (Some(t), given) => {
                 let table_b = t.tables.reference_semichord_m();
@@ -717,6 +759,286 @@ impl Checker {
         Ok(QTableSpec { path, tables })
     }
 
+    /// A path of the model file, relative to the model file's directory.
+    fn relative(&self, file: &str) -> PathBuf {
+        self.file
+            .parent()
+            .map_or_else(|| PathBuf::from(file), |dir| dir.join(file))
+    }
+
+    /// `structure.modal.units` (absent: SI; no modal model: SI).
+    fn units(&self, m: Option<&RawModalStructure>) -> Result<Units, ModelError> {
+        match m.and_then(|m| m.units.as_deref()) {
+            None | Some("si") => Ok(Units::Si),
+            Some("in_lbf_s") => Ok(Units::InLbfS),
+            Some(other) => Err(self.out_of_range(
+                "structure.modal.units",
+                format!("\"{other}\""),
+                "\"si\" (metres, kilograms, seconds; the default) or \"in_lbf_s\" (inches, pounds-force, seconds, Nastran's customary system: the matrices are converted to SI on input)",
+            )),
+        }
+    }
+
+    /// An OP4 error as a model error: the key that named the file or the matrix.
+    fn op4_error(&self, key: &str, value: &str, e: Op4Error) -> ModelError {
+        ModelError::Op4 {
+            file: self.file.clone(),
+            key: key.into(),
+            value: value.into(),
+            op4_error: Box::new(e),
+        }
+    }
+
+    /// The matrices of `[structure.modal]` given by name, read from its `op4` file (with the
+    /// key that named each).
+    fn modal_op4(&self, m: &RawModalStructure) -> Result<Vec<(String, Op4Matrix)>, ModelError> {
+        let named: Vec<(&str, &str)> = [
+            ("mass", Some(&m.mass)),
+            ("stiffness", Some(&m.stiffness)),
+            ("damping", m.damping.as_ref()),
+        ]
+        .into_iter()
+        .filter_map(|(key, r)| match r {
+            Some(RawMatrix::Op4(name)) => Some((key, name.as_str())),
+            _ => None,
+        })
+        .collect();
+        let file = match (&m.op4, named.first()) {
+            (None, None) => return Ok(Vec::new()),
+            (None, Some((key, name))) => {
+                return Err(ModelError::Missing {
+                    file: self.file.clone(),
+                    key: "structure.modal.op4".into(),
+                    why: format!(
+                        "structure.modal.{key} = \"{name}\" names a matrix of an OP4 file: give the file, op4 = \"FILE.op4\" (relative to the model file), or the matrix as an array of rows"
+                    ),
+                });
+            }
+            (Some(file), None) => {
+                return Err(self.out_of_range(
+                    "structure.modal.op4",
+                    format!("\"{file}\""),
+                    "only with a matrix given by its name in the file, e.g. mass = \"MHH\" (remove the key)",
+                ));
+            }
+            (Some(file), Some(_)) => file,
+        };
+        let path = self.relative(file);
+        let names: Vec<&str> = named.iter().map(|(_, n)| *n).collect();
+        // Shapes first (no allocation), so a header declaring a huge matrix is refused here.
+        let n = m.mode_names.len();
+        let listed = crate::nastran::op4::list(&path)
+            .map_err(|e| self.op4_error("structure.modal.op4", file, e))?;
+        for (key, name) in &named {
+            if let Some(l) = listed.iter().find(|l| l.name == *name)
+                && (l.nrows, l.ncols) != (n, n)
+            {
+                return Err(ModelError::Inconsistent {
+                    file: self.file.clone(),
+                    message: format!(
+                        "structure.modal.{key} = \"{name}\" is {} × {} in the OP4 file, expected {n} × {n} (one row and column per entry of structure.modal.mode_names)",
+                        l.nrows, l.ncols
+                    ),
+                });
+            }
+        }
+        let matrices = crate::nastran::op4::read_named(&path, &names).map_err(|e| {
+            let missing = match &e {
+                Op4Error::NotFound { name, .. } | Op4Error::Duplicate { name, .. } => {
+                    named.iter().find(|(_, n)| n == name)
+                }
+                _ => None,
+            };
+            match missing {
+                Some((key, name)) => self.op4_error(&format!("structure.modal.{key}"), name, e),
+                None => self.op4_error("structure.modal.op4", file, e),
+            }
+        })?;
+        Ok(named
+            .iter()
+            .zip(matrices)
+            .map(|((key, _), m)| ((*key).to_string(), m))
+            .collect())
+    }
+
+    /// `structure.modal.{name}`: an array of rows or a real n × n matrix of the OP4 file
+    /// (`from_op4`, by key), checked like an array, in SI.
+    fn modal_matrix(
+        &self,
+        name: &str,
+        raw: &RawMatrix,
+        from_op4: &[(String, Op4Matrix)],
+        units: Units,
+        n: usize,
+    ) -> Result<Mat<f64>, ModelError> {
+        let m = match raw {
+            RawMatrix::Rows(rows) => self.matrix(name, rows, n)?,
+            RawMatrix::Op4(matrix) => {
+                let key = format!("structure.modal.{name}");
+                let op4 = &from_op4
+                    .iter()
+                    .find(|(k, _)| k == name)
+                    .expect("every named matrix was read")
+                    .1;
+                let real = op4.to_real().ok_or_else(|| {
+                    self.out_of_range(
+                        &key,
+                        format!("\"{matrix}\""),
+                        "a real matrix (the OP4 file's is complex)",
+                    )
+                })?;
+                if (real.nrows(), real.ncols()) != (n, n) {
+                    return Err(ModelError::Inconsistent {
+                        file: self.file.clone(),
+                        message: format!(
+                            "{key} = \"{matrix}\" is {} × {} in the OP4 file, expected {n} × {n} (one row and column per entry of structure.modal.mode_names)",
+                            real.nrows(),
+                            real.ncols()
+                        ),
+                    });
+                }
+                let rows: Vec<Vec<f64>> = (0..n)
+                    .map(|i| (0..n).map(|j| real[(i, j)]).collect())
+                    .collect();
+                self.matrix(name, &rows, n)?
+            }
+        };
+        let f = units.structural();
+        Ok(if f == 1.0 {
+            m
+        } else {
+            Mat::from_fn(n, n, |i, j| f * m[(i, j)])
+        })
+    }
+
+    /// The tabulated `Q(ik)` from the QHH of an OP4 file: `n` rows, `n` columns per (Mach, k)
+    /// pair of `aerodynamics.q_mach_k` in that order, the reference semichord given.
+    fn q_op4(
+        &self,
+        a: &RawAerodynamics,
+        file: &str,
+        n: usize,
+        units: Units,
+    ) -> Result<QTableSpec, ModelError> {
+        use crate::aero::tabulated::TabulatedQ;
+        let k = |s: &str| format!("aerodynamics.{s}");
+        let name = a.q_matrix.as_deref().unwrap_or("QHH");
+        let Some(pairs) = &a.q_mach_k else {
+            return Err(ModelError::Missing {
+                file: self.file.clone(),
+                key: k("q_mach_k"),
+                why: "the (Mach, k) pair of each block of n columns of the QHH, in its column order (the order of Nastran's MKAERO pairs), e.g. q_mach_k = [[0.8, 0.001], [0.8, 0.1]]".into(),
+            });
+        };
+        let Some(b) = a.reference_semichord_m else {
+            return Err(ModelError::Missing {
+                file: self.file.clone(),
+                key: k("reference_semichord_m"),
+                why: "an OP4 QHH does not carry its reference length: give Nastran's REFC / 2 (the AERO card's reference chord halved), in metres".into(),
+            });
+        };
+        let b = self.positive(&k("reference_semichord_m"), b)?;
+        let most = MAX_TABLE_MACHS * MAX_TABLE_FREQUENCIES;
+        if pairs.is_empty() || pairs.len() > most {
+            return Err(self.out_of_range(
+                &k("q_mach_k"),
+                format!("{} pairs", pairs.len()),
+                &format!("1 to {most} (Mach, k) pairs"),
+            ));
+        }
+        for (i, p) in pairs.iter().enumerate() {
+            let ok = p.len() == 2
+                && p[0].is_finite()
+                && (0.0..=MAX_MACH).contains(&p[0])
+                && p[1].is_finite()
+                && p[1] >= 0.0;
+            if !ok {
+                return Err(self.out_of_range(
+                    &format!("aerodynamics.q_mach_k[{i}]"),
+                    format!("{p:?}"),
+                    &format!(
+                        "a pair [Mach, k]: Mach 0 to {MAX_MACH}, reduced frequency k = ω b / U ≥ 0"
+                    ),
+                ));
+            }
+        }
+        let path = self.relative(file);
+        let shape_error = |rows: usize, cols: usize| ModelError::Inconsistent {
+            file: self.file.clone(),
+            message: format!(
+                "{} = \"{file}\": matrix `{name}` is {rows} × {cols}, expected {n} × {} (n = {n} generalized coordinates of structure.modal.mode_names; n columns for each of the {} (Mach, k) pairs of aerodynamics.q_mach_k)",
+                k("q_op4"),
+                n * pairs.len(),
+                pairs.len()
+            ),
+        };
+        // The shape first (no allocation), so a header declaring a huge matrix is refused here.
+        let listed =
+            crate::nastran::op4::list(&path).map_err(|e| self.op4_error(&k("q_op4"), file, e))?;
+        if let Some(l) = listed.iter().find(|l| l.name == name)
+            && (l.nrows, l.ncols) != (n, n * pairs.len())
+        {
+            return Err(shape_error(l.nrows, l.ncols));
+        }
+        let q = crate::nastran::op4::read_named(&path, &[name])
+            .map_err(|e| match e {
+                Op4Error::NotFound { .. } | Op4Error::Duplicate { .. } if a.q_matrix.is_some() => {
+                    self.op4_error(&k("q_matrix"), name, e)
+                }
+                e => self.op4_error(&k("q_op4"), file, e),
+            })?
+            .remove(0);
+        if (q.nrows, q.ncols) != (n, n * pairs.len()) {
+            return Err(shape_error(q.nrows, q.ncols));
+        }
+        let source = format!("{} matrix {name}", path.display());
+        let table_error = |e| ModelError::QTable {
+            file: self.file.clone(),
+            key: k("q_op4"),
+            value: file.into(),
+            table_error: Box::new(e),
+        };
+        let mut machs: Vec<f64> = pairs.iter().map(|p| p[0]).collect();
+        machs.sort_by(f64::total_cmp);
+        machs.dedup();
+        if machs.len() > MAX_TABLE_MACHS {
+            return Err(self.out_of_range(
+                &k("q_mach_k"),
+                format!("{} Mach numbers", machs.len()),
+                &format!("at most {MAX_TABLE_MACHS} Mach numbers"),
+            ));
+        }
+        let f = units.aerodynamic();
+        let mut tables = Vec::with_capacity(machs.len());
+        for &mach in &machs {
+            let mut blocks: Vec<(f64, usize)> = pairs
+                .iter()
+                .enumerate()
+                .filter(|(_, p)| p[0] == mach)
+                .map(|(i, p)| (p[1], i))
+                .collect();
+            blocks.sort_by(|x, y| x.0.total_cmp(&y.0));
+            if blocks.len() > MAX_TABLE_FREQUENCIES {
+                return Err(self.out_of_range(
+                    &k("q_mach_k"),
+                    format!("{} reduced frequencies at Mach {}", blocks.len(), num(mach)),
+                    &format!("at most {MAX_TABLE_FREQUENCIES} per Mach number"),
+                ));
+            }
+            let ks: Vec<f64> = blocks.iter().map(|&(kk, _)| kk).collect();
+            let mats: Vec<Mat<faer::c64>> = blocks
+                .iter()
+                .map(|&(_, p)| {
+                    let m = q.complex_columns(p * n, n);
+                    Mat::from_fn(n, n, |i, j| m[(i, j)] * f)
+                })
+                .collect();
+            tables.push(TabulatedQ::build(&source, mach, b, ks, &mats).map_err(table_error)?);
+        }
+        let tables = MachTables::new(tables).map_err(table_error)?;
+        Ok(QTableSpec { path, tables })
+    }
+
     /// An n × n matrix of `structure.modal.{name}` with finite entries.
     fn matrix(&self, name: &str, rows: &[Vec<f64>], n: usize) -> Result<Mat<f64>, ModelError> {
         let key = format!("structure.modal.{name}");
@@ -829,10 +1151,12 @@ impl Checker {
                 ));
             }
         }
-        let mass = self.matrix("mass", &m.mass, n)?;
-        let stiffness = self.matrix("stiffness", &m.stiffness, n)?;
+        let units = self.units(Some(&m))?;
+        let from_op4 = self.modal_op4(&m)?;
+        let mass = self.modal_matrix("mass", &m.mass, &from_op4, units, n)?;
+        let stiffness = self.modal_matrix("stiffness", &m.stiffness, &from_op4, units, n)?;
         let damping = match &m.damping {
-            Some(d) => self.matrix("damping", d, n)?,
+            Some(d) => self.modal_matrix("damping", d, &from_op4, units, n)?,
             None => Mat::zeros(n, n),
         };
         for (name, mat) in [

@@ -368,13 +368,16 @@ pub fn parse_named(bytes: &[u8], source: &str, names: &[&str]) -> Result<Vec<Op4
     select(parse(bytes, source, Some(names))?, source, names)
 }
 
+/// Every matrix of an OP4 file with its name, shape, precision and storage but without its
+/// values (the whole file is checked; nothing the size of a matrix is allocated).
+pub fn list(path: &Path) -> Result<Vec<Op4Matrix>, Op4Error> {
+    let (bytes, source) = read_bytes(path)?;
+    parse(&bytes, &source, Some(&[]))
+}
+
 /// The names of every matrix of an OP4 file, in file order.
 pub fn matrix_names(path: &Path) -> Result<Vec<String>, Op4Error> {
-    let (bytes, source) = read_bytes(path)?;
-    Ok(parse(&bytes, &source, Some(&[]))?
-        .into_iter()
-        .map(|m| m.name)
-        .collect())
+    Ok(list(path)?.into_iter().map(|m| m.name).collect())
 }
 
 fn select(all: Vec<Op4Matrix>, source: &str, names: &[&str]) -> Result<Vec<Op4Matrix>, Op4Error> {
