@@ -11,7 +11,10 @@ use faer::Mat;
 use pneuflutter::aero::mach_tables::MachTables;
 use pneuflutter::aero::tabulated::TabulatedQ;
 use pneuflutter::linalg::zoh::discretize;
-use pneuflutter::report::export::{Exported, ModalModelFile, modal_model_toml, write_export};
+use pneuflutter::nastran::op4::Op4Matrix;
+use pneuflutter::report::export::{
+    Exported, ModalModelFile, ModalOp4, modal_model_toml, write_export, write_export_op4,
+};
 use pneuflutter::report::files::write_atomic;
 use pneuflutter::system::AeroelasticSystem;
 
@@ -36,6 +39,11 @@ pub struct Args {
     /// default: the export velocity's Mach only (version 1, a fixed-Mach table).
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     table_velocities: Option<Vec<f64>>,
+    /// `csv`: CSV and `.npy` per matrix with `index.json`, `modal_model.toml` and `Q.qtab`;
+    /// `op4`: one Nastran OUTPUT4 text file `matrices.op4` (MHH, BHH, KHH, QHH and the
+    /// state space) with `index.json` and a `modal_model.toml` that reads it.
+    #[arg(long, value_enum, default_value = "csv")]
+    format: Format,
 }
 
 #[derive(serde::Serialize)]
@@ -166,22 +174,12 @@ pub fn run(a: Args) -> Result<()> {
             matrix: &d.gamma,
         },
     ];
-    write_export(&a.out, &meta, &list)?;
     // Piston theory is linear in k, so any grid from k = 0 reproduces it exactly.
     let ks: Vec<f64> = (0..=8).map(|i| 0.25 * f64::from(i)).collect();
-    let (table_text, mach_note) = match &a.table_velocities {
-        None => {
-            let table = TabulatedQ::from_piston(&aero.q, mach, ks)
-                .context("tabulating the piston-theory Q(ik)")?;
-            let header = format!(
-                "# Piston-theory Q(ik) = Q^R + ik Q^I of {} ({:?}) at Mach {mach} (U = {} m/s, {} m),\n# written by `pneuflutter export`; per Pa of dynamic pressure, exported modes.\n",
-                model.name, meta.piston_theory, a.velocity, model.flight.altitude_m
-            );
-            (
-                format!("{header}{}", table.to_text()),
-                "frozen at the export Mach (fixed Mach: flutter found with it is at that Mach, not at the match point)".to_string(),
-            )
-        }
+    let tables = match &a.table_velocities {
+        None => MachTables::new(vec![
+            TabulatedQ::from_piston(&aero.q, mach, ks).context("tabulating the piston-theory Q(ik)")?,
+        ]),
         Some(us) => {
             if us.iter().any(|u| !u.is_finite()) || us.windows(2).any(|w| w[1] <= w[0]) {
                 anyhow::bail!(
@@ -203,30 +201,115 @@ pub fn run(a: Args) -> Result<()> {
                         .context("tabulating the piston-theory Q(ik)")?,
                 );
             }
-            let tables = MachTables::new(tables).context("collecting the Mach tables")?;
-            let header = format!(
-                "# Piston-theory Q(ik) = Q^R + ik Q^I of {} ({:?}) at Mach {:?} (U = {us:?} m/s, {} m),\n# written by `pneuflutter export`; per Pa of dynamic pressure, exported modes.\n",
-                model.name,
-                meta.piston_theory,
-                tables.machs(),
-                model.flight.altitude_m
-            );
-            (
-                format!("{header}{}", tables.to_text()),
-                format!(
-                    "piston theory at Mach {:?}, interpolated linearly in Mach to the flight Mach (refused outside)",
-                    tables.machs()
+            MachTables::new(tables)
+        }
+    }
+    .context("collecting the Mach tables")?;
+    let header = match &a.table_velocities {
+        None => format!(
+            "# Piston-theory Q(ik) = Q^R + ik Q^I of {} ({:?}) at Mach {mach} (U = {} m/s, {} m),\n# written by `pneuflutter export`; per Pa of dynamic pressure, exported modes.\n",
+            model.name, meta.piston_theory, a.velocity, model.flight.altitude_m
+        ),
+        Some(us) => format!(
+            "# Piston-theory Q(ik) = Q^R + ik Q^I of {} ({:?}) at Mach {:?} (U = {us:?} m/s, {} m),\n# written by `pneuflutter export`; per Pa of dynamic pressure, exported modes.\n",
+            model.name,
+            meta.piston_theory,
+            tables.machs(),
+            model.flight.altitude_m
+        ),
+    };
+    let mach_note = if a.table_velocities.is_none() {
+        "frozen at the export Mach (fixed Mach: flutter found with it is at that Mach, not at the match point)".to_string()
+    } else {
+        format!(
+            "piston theory at Mach {:?}, interpolated linearly in Mach to the flight Mach (refused outside)",
+            tables.machs()
+        )
+    };
+    // QHH as Nastran writes it: n rows, n columns per (Mach, k) pair, Mach blocks, k increasing.
+    let n = m.n_modes();
+    let q_mach_k: Vec<(f64, f64)> = tables
+        .tables()
+        .iter()
+        .flat_map(|t| t.k_values().iter().map(move |&k| (t.mach(), k)))
+        .collect();
+    let op4 = match a.format {
+        Format::Csv => {
+            write_export(&a.out, &meta, &list)?;
+            let text = if a.table_velocities.is_none() {
+                tables.tables()[0].to_text()
+            } else {
+                tables.to_text()
+            };
+            write_atomic(&a.out.join(Q_TABLE), format!("{header}{text}").as_bytes())?;
+            None
+        }
+        Format::Op4 => {
+            let blocks: Vec<&[faer::c64]> = tables
+                .tables()
+                .iter()
+                .flat_map(|t| (0..t.k_values().len()).map(move |p| t.tabulated(p)))
+                .collect();
+            let qhh = Mat::from_fn(n, n * blocks.len(), |i, c| blocks[c / n][i * n + c % n]);
+            let mut matrices: Vec<(Op4Matrix, String)> = vec![
+                (
+                    Op4Matrix::from_real("MHH", &m.mass),
+                    list[0].description.clone(),
                 ),
-            )
+                (
+                    Op4Matrix::from_real("BHH", &m.damping),
+                    list[1].description.clone(),
+                ),
+                (
+                    Op4Matrix::from_real("KHH", &m.stiffness),
+                    list[2].description.clone(),
+                ),
+                (
+                    Op4Matrix::from_complex("QHH", &qhh),
+                    format!(
+                        "piston-theory Q(ik) per Pa of dynamic pressure: n columns per (Mach, k) pair of metadata.qhh_mach_k, {}",
+                        mach_note
+                    ),
+                ),
+            ];
+            for e in &list[3..] {
+                matrices.push((
+                    Op4Matrix::from_real(&e.name.to_uppercase(), e.matrix),
+                    e.description.clone(),
+                ));
+            }
+            #[derive(serde::Serialize)]
+            struct WithPairs<'a, M: serde::Serialize> {
+                #[serde(flatten)]
+                meta: &'a M,
+                qhh_mach_k: &'a [(f64, f64)],
+            }
+            write_export_op4(
+                &a.out,
+                MATRICES_OP4,
+                &WithPairs {
+                    meta: &meta,
+                    qhh_mach_k: &q_mach_k,
+                },
+                &matrices,
+            )?;
+            Some(ModalOp4 {
+                file: MATRICES_OP4,
+                q_mach_k: &q_mach_k,
+            })
         }
     };
-    write_atomic(&a.out.join(Q_TABLE), table_text.as_bytes())?;
     let names: Vec<String> = m.modes.iter().map(|md| md.description.clone()).collect();
     let description = format!(
         "{} exported at U = {} m/s, Mach {mach:.6}, hinge spring {} N·m/rad: modal model with piston theory frozen at that Mach",
         model.name, a.velocity, sys.pitch_stiffness_nm_per_rad
     );
     let an = &model.analysis;
+    let q_source = if op4.is_some() {
+        "matrices.op4 (QHH)"
+    } else {
+        Q_TABLE
+    };
     let text = modal_model_toml(&ModalModelFile {
         name: &format!("{} (modal, Mach {mach:.4})", model.name),
         description: &description,
@@ -234,7 +317,8 @@ pub fn run(a: Args) -> Result<()> {
         mass: &m.mass,
         damping: &m.damping,
         stiffness: &m.stiffness,
-        q_table: Q_TABLE,
+        q_table: q_source,
+        op4,
         mach_note: &mach_note,
         reference_semichord_m: aero.q.reference_semichord_m,
         altitude_m: model.flight.altitude_m,
@@ -255,13 +339,30 @@ pub fn run(a: Args) -> Result<()> {
         duration_s: an.duration_s,
     });
     write_atomic(&a.out.join(MODAL_MODEL), text.as_bytes())?;
-    eprintln!(
-        "wrote {} matrices, index.json, {MODAL_MODEL} and {Q_TABLE} to {}",
-        list.len(),
-        a.out.display()
-    );
+    match a.format {
+        Format::Csv => eprintln!(
+            "wrote {} matrices, index.json, {MODAL_MODEL} and {Q_TABLE} to {}",
+            list.len(),
+            a.out.display()
+        ),
+        Format::Op4 => eprintln!(
+            "wrote {MATRICES_OP4} ({} matrices), index.json and {MODAL_MODEL} to {}",
+            list.len() + 1,
+            a.out.display()
+        ),
+    }
     Ok(())
 }
+
+/// `--format`: CSV and `.npy` with a `.qtab`, or one Nastran OP4 file.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Format {
+    Csv,
+    Op4,
+}
+
+/// The OP4 file of `--format op4`.
+const MATRICES_OP4: &str = "matrices.op4";
 
 /// The modal model file and its table, written next to the matrices.
 const MODAL_MODEL: &str = "modal_model.toml";

@@ -77,6 +77,9 @@ pub struct ModalModelFile<'a> {
     pub stiffness: &'a Mat<f64>,
     /// The `.qtab` file, relative to the model file.
     pub q_table: &'a str,
+    /// Instead of the arrays and the `.qtab`: the matrices MHH, BHH, KHH and QHH by name in
+    /// this OP4 file (relative to the model file), with the QHH's (Mach, k) pairs.
+    pub op4: Option<ModalOp4<'a>>,
     /// How the table depends on Mach, for the file's header (e.g. "frozen at the export Mach").
     pub mach_note: &'a str,
     pub reference_semichord_m: f64,
@@ -92,6 +95,60 @@ pub struct ModalModelFile<'a> {
     pub velocity_m_s: Option<f64>,
     pub time_step_s: f64,
     pub duration_s: f64,
+}
+
+/// The OP4 file of an exported modal model ([`ModalModelFile::op4`]).
+pub struct ModalOp4<'a> {
+    pub file: &'a str,
+    /// The (Mach, k) pair of each block of n columns of its QHH.
+    pub q_mach_k: &'a [(f64, f64)],
+}
+
+/// One exported matrix of an OP4 export: its name in the file, a description with units, the
+/// shape.
+#[derive(serde::Serialize)]
+struct Op4IndexEntry {
+    name: String,
+    description: String,
+    rows: usize,
+    cols: usize,
+    op4: String,
+}
+
+/// Write `matrices` (real and complex) as one text OP4 file `dir/file` (double precision,
+/// dense) and an `index.json` listing them with `metadata`.
+pub fn write_export_op4<M: serde::Serialize>(
+    dir: &Path,
+    file: &str,
+    metadata: &M,
+    matrices: &[(crate::nastran::op4::Op4Matrix, String)],
+) -> Result<(), crate::nastran::op4::Op4Error> {
+    let list: Vec<_> = matrices.iter().map(|(m, _)| m.clone()).collect();
+    crate::nastran::op4::write(&dir.join(file), &list, crate::nastran::op4::Encoding::Text)?;
+    #[derive(serde::Serialize)]
+    struct Index<'a, M: serde::Serialize> {
+        format: &'static str,
+        metadata: &'a M,
+        matrices: Vec<Op4IndexEntry>,
+    }
+    let index = Index {
+        format: "pneuflutter export v0, OP4: one formatted (text) Nastran OUTPUT4 file, double precision, dense storage; read by Nastran's INPUTT4 or pyNastran's read_op4",
+        metadata,
+        matrices: matrices
+            .iter()
+            .map(|(m, d)| Op4IndexEntry {
+                name: m.name.clone(),
+                description: d.clone(),
+                rows: m.nrows,
+                cols: m.ncols,
+                op4: file.into(),
+            })
+            .collect(),
+    };
+    write_json(&dir.join("index.json"), &index).map_err(|e| crate::nastran::op4::Op4Error::Write {
+        file: dir.join("index.json").display().to_string(),
+        message: e.to_string(),
+    })
 }
 
 /// The `[actuator]` table of `a` (with its pneumatic options), every number written to
@@ -160,6 +217,31 @@ pub fn modal_model_toml(f: &ModalModelFile) -> String {
             .collect();
         format!("[\n{}\n]", rows.join("\n"))
     };
+    let (m_text, b_text, k_text, q_text) = match &f.op4 {
+        None => (
+            matrix(f.mass),
+            matrix(f.damping),
+            matrix(f.stiffness),
+            format!("q_table = {}", quote(f.q_table)),
+        ),
+        Some(o) => {
+            let pairs: Vec<String> = o
+                .q_mach_k
+                .iter()
+                .map(|(m, k)| format!("[{m:e}, {k:e}]"))
+                .collect();
+            (
+                format!("\"MHH\"\nop4 = {}", quote(o.file)),
+                "\"BHH\"".into(),
+                "\"KHH\"".into(),
+                format!(
+                    "q_op4 = {}\nq_matrix = \"QHH\"\n# (Mach, k) of each block of n columns of QHH\nq_mach_k = [{}]",
+                    quote(o.file),
+                    pairs.join(", ")
+                ),
+            )
+        }
+    };
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -170,7 +252,7 @@ pub fn modal_model_toml(f: &ModalModelFile) -> String {
          structural_damping_g = 0.0\n\
          # relative fin-root pitch, rad per unit generalized coordinate (actuator coupling)\n\
          hinge_pitch = [{hinge}]\n\n\
-         [aerodynamics]\ntheory = \"tabulated\"\nq_table = {qq}\nreference_semichord_m = {semi:e}\n\n\
+         [aerodynamics]\ntheory = \"tabulated\"\n{qq}\nreference_semichord_m = {semi:e}\n\n\
          [flight]\naltitude_m = {alt:e}\n{vel}\n\
          {act}\
          [analysis]\nvelocity_min_m_s = {vmin:e}\nvelocity_max_m_s = {vmax:e}\nvelocity_points = {np}\n\
@@ -180,10 +262,10 @@ pub fn modal_model_toml(f: &ModalModelFile) -> String {
         name = quote(f.name),
         desc = quote(f.description),
         names = names.join(", "),
-        m = matrix(f.mass),
-        b = matrix(f.damping),
-        k = matrix(f.stiffness),
-        qq = quote(f.q_table),
+        m = m_text,
+        b = b_text,
+        k = k_text,
+        qq = q_text,
         semi = f.reference_semichord_m,
         alt = f.altitude_m,
         vmin = f.velocity_min_m_s,

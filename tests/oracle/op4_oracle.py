@@ -7,8 +7,9 @@
                                      with `struct` and pyNastran reads each back to check them);
                                      DIR/expected.json lists every file, matrix and value bits.
     python op4_oracle.py dump LIST OUT
-                                     pyNastran reads the files of LIST (JSON: [{file, name}])
-                                     and writes their matrices' value bits to OUT (JSON).
+                                     pyNastran reads the files of LIST (JSON: [{file, name}];
+                                     a .npy file is read by NumPy) and writes their matrices'
+                                     value bits to OUT (JSON).
 
 Values travel as the hexadecimal bits of IEEE doubles (single-precision values as the double
 of the float32), so nothing is rounded on the way.
@@ -175,10 +176,15 @@ def write(outdir):
 def dump(listing, out):
     result = []
     for item in json.loads(Path(listing).read_text()):
-        m = read_op4(item["file"])[item["name"]]
-        a = dense(m)
-        e = entry(item["file"], item["name"], a, "double")
-        e["form"] = int(m.form)
+        if item["file"].endswith(".npy"):
+            # A NumPy array (pneuflutter's CSV/.npy export), for comparison with an OP4 matrix.
+            a = np.load(item["file"])
+            e = entry(item["file"], item["name"], a, "double")
+        else:
+            m = read_op4(item["file"])[item["name"]]
+            a = dense(m)
+            e = entry(item["file"], item["name"], a, "double")
+            e["form"] = int(m.form)
         e["dtype"] = str(a.dtype)
         result.append(e)
     Path(out).write_text(json.dumps({"pyNastran": pyNastran.__version__, "matrices": result}))
