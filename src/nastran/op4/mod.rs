@@ -380,32 +380,51 @@ pub fn matrix_names(path: &Path) -> Result<Vec<String>, Op4Error> {
     Ok(list(path)?.into_iter().map(|m| m.name).collect())
 }
 
-fn select(all: Vec<Op4Matrix>, source: &str, names: &[&str]) -> Result<Vec<Op4Matrix>, Op4Error> {
-    let mut out = Vec::with_capacity(names.len());
+fn select(
+    mut all: Vec<Op4Matrix>,
+    source: &str,
+    names: &[&str],
+) -> Result<Vec<Op4Matrix>, Op4Error> {
+    let mut found = Vec::with_capacity(names.len());
     for name in names {
-        let count = all
-            .iter()
-            .filter(|m| m.name == *name && m.values_kept())
-            .count();
-        if count > 1 {
-            return Err(Op4Error::Duplicate {
-                file: source.into(),
-                name: (*name).into(),
-                count,
-            });
-        }
-        match all.iter().find(|m| m.name == *name && m.values_kept()) {
-            Some(m) => out.push(m.clone()),
-            None => {
+        let kept: Vec<usize> = (0..all.len())
+            .filter(|&i| all[i].name == *name && all[i].values_kept())
+            .collect();
+        match kept[..] {
+            [i] => found.push(i),
+            [] => {
                 return Err(Op4Error::NotFound {
                     file: source.into(),
                     name: (*name).into(),
                     available: all.iter().map(|m| m.name.clone()).collect(),
                 });
             }
+            _ => {
+                return Err(Op4Error::Duplicate {
+                    file: source.into(),
+                    name: (*name).into(),
+                    count: kept.len(),
+                });
+            }
         }
     }
-    Ok(out)
+    // Moved out (a matrix may be large), cloned only for a name asked for again later.
+    Ok(found
+        .iter()
+        .enumerate()
+        .map(|(k, &i)| {
+            if found[k + 1..].contains(&i) {
+                all[i].clone()
+            } else {
+                let values = std::mem::replace(&mut all[i].values, Values::Real(Vec::new()));
+                Op4Matrix {
+                    name: all[i].name.clone(),
+                    values,
+                    ..all[i]
+                }
+            }
+        })
+        .collect())
 }
 
 impl Op4Matrix {
