@@ -205,3 +205,47 @@ fn bad_op4_references_name_the_model_file_and_the_key() {
         "{e}"
     );
 }
+
+#[test]
+fn mkaero_pairs_and_refc_from_a_pynastran_deck_give_the_same_flutter() {
+    let dir = scratch("op4_modal_deck");
+    std::fs::create_dir_all(&dir).unwrap();
+    let deck = dir.join("flutter.bdf");
+    let out = std::process::Command::new(oracle::python())
+        .arg(oracle::dir().join("mkaero_deck.py"))
+        .arg(example("modal_section.toml"))
+        .arg(&deck)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let expected: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // Our reader lists the pairs in pyNastran's mklist() order, REFC as written.
+    let cards = pneuflutter::nastran::deck::read_aero(&deck).unwrap();
+    let pairs: Vec<(f64, f64)> = expected["mach_k"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (p[0].as_f64().unwrap(), p[1].as_f64().unwrap()))
+        .collect();
+    assert_eq!(cards.mach_k, pairs);
+    assert_eq!(cards.reference_chord, expected["refc"].as_f64());
+    // The model with q_deck instead of q_mach_k and reference_semichord_m.
+    let text = std::fs::read_to_string(example("modal_section_op4.toml")).unwrap();
+    let start = text.find("q_mach_k = [").unwrap();
+    let end = start + text[start..].find("\n]\n").unwrap() + 3;
+    let text = format!(
+        "{}q_deck = \"flutter.bdf\"\n{}",
+        &text[..start],
+        &text[end..]
+    )
+    .replacen("reference_semichord_m = 1.0\n", "", 1);
+    std::fs::copy(example("modal_section.op4"), dir.join("modal_section.op4")).unwrap();
+    let model = dir.join("model.toml");
+    std::fs::write(&model, text).unwrap();
+    let from_deck = flutter_pk(model.to_str().unwrap());
+    assert_eq!(from_deck, flutter_pk(&example("modal_section.toml")));
+}

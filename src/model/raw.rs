@@ -252,6 +252,8 @@ pub struct RawAerodynamics {
     pub q_matrix: Option<String>,
     /// ... and the (Mach, k) pair of each block of n columns, in the QHH's column order.
     pub q_mach_k: Option<Vec<Vec<f64>>>,
+    /// ... or a bulk-data deck whose MKAERO1/MKAERO2 cards give them, and its AERO card REFC.
+    pub q_deck: Option<String>,
     /// Roger lag roots of the RFA: a list of reduced frequencies (default 0.05, 0.15, 0.4,
     /// 1.0), a count of lags to search, or "auto" (four, searched).
     pub rfa_lags: Option<RawLags>,

@@ -553,6 +553,7 @@ impl Checker {
             for (key, given) in [
                 ("q_matrix", a.q_matrix.is_some()),
                 ("q_mach_k", a.q_mach_k.is_some()),
+                ("q_deck", a.q_deck.is_some()),
             ] {
                 if given {
                     return Err(self.out_of_range(
@@ -923,21 +924,70 @@ impl Checker {
         use crate::aero::tabulated::TabulatedQ;
         let k = |s: &str| format!("aerodynamics.{s}");
         let name = a.q_matrix.as_deref().unwrap_or("QHH");
-        let Some(pairs) = &a.q_mach_k else {
-            return Err(ModelError::Missing {
-                file: self.file.clone(),
-                key: k("q_mach_k"),
-                why: "the (Mach, k) pair of each block of n columns of the QHH, in its column order (the order of Nastran's MKAERO pairs), e.g. q_mach_k = [[0.8, 0.001], [0.8, 0.1]]".into(),
-            });
+        let (pairs, b): (Vec<Vec<f64>>, f64) = match (&a.q_deck, &a.q_mach_k) {
+            (Some(deck), Some(_)) => {
+                return Err(self.out_of_range(
+                    &k("q_deck"),
+                    format!("\"{deck}\""),
+                    "either q_mach_k (the pairs in the model file) or q_deck (the MKAERO cards of a bulk-data deck), not both",
+                ));
+            }
+            (Some(deck), None) => {
+                if let Some(b) = a.reference_semichord_m {
+                    return Err(self.out_of_range(
+                        &k("reference_semichord_m"),
+                        b,
+                        "taken from q_deck's AERO card (REFC / 2) with q_deck: remove the key",
+                    ));
+                }
+                let bad = |message: String| ModelError::Inconsistent {
+                    file: self.file.clone(),
+                    message: format!("{} = \"{deck}\": {message}", k("q_deck")),
+                };
+                let cards = crate::nastran::deck::read_aero(&self.relative(deck)).map_err(bad)?;
+                if cards.mach_k.is_empty() {
+                    return Err(bad(
+                        "the deck has no MKAERO1 or MKAERO2 card (the (Mach, k) pairs of the QHH)"
+                            .into(),
+                    ));
+                }
+                let Some(refc) = cards.reference_chord else {
+                    return Err(bad(
+                        "the deck has no AERO card (its REFC / 2 is the reference semichord)"
+                            .into(),
+                    ));
+                };
+                let b = 0.5 * refc * units.length();
+                if !(b.is_finite() && b > 0.0) {
+                    return Err(bad(format!(
+                        "the AERO card's REFC {} is not > 0",
+                        num(refc)
+                    )));
+                }
+                (cards.mach_k.iter().map(|&(m, kk)| vec![m, kk]).collect(), b)
+            }
+            (None, Some(pairs)) => {
+                let Some(b) = a.reference_semichord_m else {
+                    return Err(ModelError::Missing {
+                        file: self.file.clone(),
+                        key: k("reference_semichord_m"),
+                        why: "an OP4 QHH does not carry its reference length: give Nastran's REFC / 2 (the AERO card's reference chord halved), in metres, or q_deck".into(),
+                    });
+                };
+                (
+                    pairs.clone(),
+                    self.positive(&k("reference_semichord_m"), b)?,
+                )
+            }
+            (None, None) => {
+                return Err(ModelError::Missing {
+                    file: self.file.clone(),
+                    key: k("q_mach_k"),
+                    why: "the (Mach, k) pair of each block of n columns of the QHH, in its column order (the order of Nastran's MKAERO pairs), e.g. q_mach_k = [[0.8, 0.001], [0.8, 0.1]]; or q_deck = \"FILE.bdf\" with the MKAERO1/MKAERO2 and AERO cards".into(),
+                });
+            }
         };
-        let Some(b) = a.reference_semichord_m else {
-            return Err(ModelError::Missing {
-                file: self.file.clone(),
-                key: k("reference_semichord_m"),
-                why: "an OP4 QHH does not carry its reference length: give Nastran's REFC / 2 (the AERO card's reference chord halved), in metres".into(),
-            });
-        };
-        let b = self.positive(&k("reference_semichord_m"), b)?;
+        let pairs = &pairs;
         let most = MAX_TABLE_MACHS * MAX_TABLE_FREQUENCIES;
         if pairs.is_empty() || pairs.len() > most {
             return Err(self.out_of_range(

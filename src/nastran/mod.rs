@@ -1,6 +1,8 @@
 //! Nastran interoperability: the file formats in which our users' models and matrices come out
 //! of MSC/NX Nastran. [`op4`]: OUTPUT4 matrix files (MHH, KHH, BHH, QHH), read and written;
-//! [`units`]: their matrices from Nastran's customary in-lbf-s into SI.
+//! [`units`]: their matrices from Nastran's customary in-lbf-s into SI; [`deck`]: the MKAERO
+//! and AERO cards of a bulk-data deck.
 
+pub mod deck;
 pub mod op4;
 pub mod units;

@@ -32,6 +32,14 @@ impl Units {
         }
     }
 
+    /// The factor of a length (the AERO card's REFC) into metres.
+    pub fn length(self) -> f64 {
+        match self {
+            Self::Si => 1.0,
+            Self::InLbfS => 0.0254,
+        }
+    }
+
     /// The factor of a generalized aerodynamic matrix (per unit dynamic pressure) into SI.
     pub fn aerodynamic(self) -> f64 {
         match self {
