@@ -15,8 +15,7 @@ use std::path::{Path, PathBuf};
 /// "in_lbf_s"); returns the `q_mach_k = [...]` line it prints.
 fn pynastran_op4(dir: &Path, units: &str) -> String {
     std::fs::create_dir_all(dir).unwrap();
-    let out = std::process::Command::new(oracle::python())
-        .arg(oracle::dir().join("modal_op4.py"))
+    let out = oracle::script("modal_op4.py")
         .arg(example("modal_section.toml"))
         .arg(dir.join("modal_section.op4"))
         .arg(units)
@@ -211,8 +210,7 @@ fn mkaero_pairs_and_refc_from_a_pynastran_deck_give_the_same_flutter() {
     let dir = scratch("op4_modal_deck");
     std::fs::create_dir_all(&dir).unwrap();
     let deck = dir.join("flutter.bdf");
-    let out = std::process::Command::new(oracle::python())
-        .arg(oracle::dir().join("mkaero_deck.py"))
+    let out = oracle::script("mkaero_deck.py")
         .arg(example("modal_section.toml"))
         .arg(&deck)
         .output()

@@ -28,16 +28,24 @@ pub fn python() -> &'static Path {
     })
 }
 
+/// A command running `tests/oracle/SCRIPT` with the oracle's Python (writing no `.pyc` into
+/// the source tree).
+pub fn script(script: &str) -> Command {
+    let mut c = Command::new(python());
+    c.env("PYTHONDONTWRITEBYTECODE", "1")
+        .arg(dir().join(script));
+    c
+}
+
 /// Run `tests/oracle/SCRIPT args…` with the oracle's Python, asserting success.
-pub fn run(script: &str, args: &[&std::ffi::OsStr]) {
-    let out = Command::new(python())
-        .arg(dir().join(script))
+pub fn run(name: &str, args: &[&std::ffi::OsStr]) {
+    let out = script(name)
         .args(args)
         .output()
         .expect("the oracle's python runs");
     assert!(
         out.status.success(),
-        "oracle {script} {args:?} failed:\n{}",
+        "oracle {name} {args:?} failed:\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
 }
