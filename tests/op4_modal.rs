@@ -124,6 +124,11 @@ fn bad_op4_references_name_the_model_file_and_the_key() {
     let cases = [
         (
             "mass = \"MHH\"",
+            "mass = [[\"x\"]]",
+            "(key `mass`): expected an array of rows of numbers, or the name of a matrix",
+        ),
+        (
+            "mass = \"MHH\"",
             "mass = \"MXX\"",
             "key `structure.modal.mass` = \"MXX\"",
         ),

@@ -141,7 +141,10 @@ pub struct RawModalStructure {
 
 /// A matrix of `[structure.modal]`: an array of rows, or the name of a matrix in its `op4` file.
 #[derive(Debug, Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "expected an array of rows of numbers, or the name of a matrix in the OP4 file structure.modal.op4"
+)]
 pub enum RawMatrix {
     Rows(Vec<Vec<f64>>),
     Op4(String),
