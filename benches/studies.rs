@@ -48,5 +48,9 @@ fn studies(c: &mut Criterion) {
     let _ = std::fs::remove_dir_all(out);
 }
 
-criterion_group!(benches, studies);
+criterion_group! {
+    name = benches;
+    config = Criterion::default().without_plots();
+    targets = studies
+}
 criterion_main!(benches);
