@@ -137,7 +137,7 @@ pub enum SectionError {
     SeveralMachs(Vec<f64>),
 }
 
-/// One flutter (or divergence, rigid-body instability) point, in the units of DESIGN.md §6.
+/// One flutter (or divergence, rigid-body instability) point, SI, units in the field names (docs/architecture.md, "Conventions").
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SectionFlutter {
     /// The branch: the generalized coordinate that dominates it.

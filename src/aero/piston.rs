@@ -23,7 +23,7 @@
 //!
 //! which tends to first-order piston theory as `M → ∞`. Its rate coefficient
 //! `(M² − 2)/(M² − 1)^{3/2}` is negative for `M < √2`: the approximation then predicts negative
-//! aerodynamic damping of every mode, an artifact (DESIGN.md §3). The result carries the flag
+//! aerodynamic damping of every mode, an artifact (docs/theory.md §4). The result carries the flag
 //! [`PistonAero::rate_coefficient_unphysical`] so callers can refuse to report flutter from it.
 //!
 //! # Generalized forces
@@ -371,7 +371,7 @@ mod tests {
 
     #[test]
     fn mach_corrected_rate_coefficient_is_flagged_negative_below_root_two() {
-        // (M² − 2)/(M² − 1)^{3/2} changes sign at M = √2 (DESIGN.md §3).
+        // (M² − 2)/(M² − 1)^{3/2} changes sign at M = √2 (docs/theory.md §4).
         let ints = integrals();
         let low = ints
             .at_mach(PistonTheory::MachCorrected, WettedFaces::Both, 1.3, 0.05)

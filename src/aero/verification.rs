@@ -209,7 +209,7 @@ fn thickness_moves_the_aerodynamic_centre_forward_by_the_closed_form_amount() {
 // ---------------------------------------------------------------------------------------------
 
 /// A 10 cm-chord, 1 m-span strip of 2 mm aluminium, elastic axis at 25 % chord, centre of mass at
-/// 40 % chord, heave at 202 Hz and pitch at ~115 Hz (DESIGN.md §5's strip estimate).
+/// 40 % chord, heave at 202 Hz and pitch at ~115 Hz (a strip estimate of the reference fin).
 fn section() -> TypicalSection {
     let (chord, span): (f64, f64) = (0.1, 1.0);
     let mass = 2700.0 * 0.002 * chord * span;

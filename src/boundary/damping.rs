@@ -1,4 +1,4 @@
-//! Damping through the saw tooth: the perturbation-difference criterion (DESIGN.md §4 (a)).
+//! Damping through the saw tooth: the perturbation-difference criterion (docs/boundaries.md).
 //!
 //! The paper notes that "the pneumatic oscillations do not allow easy determination of the
 //! structural damping by the curve-fitting methods". Two runs that differ only by a tiny initial

@@ -1,4 +1,4 @@
-//! The Floquet criterion (DESIGN.md §4 (b)): under a constant DC the PWM-driven fin is a
+//! The Floquet criterion (docs/boundaries.md, docs/theory.md §9): under a constant DC the PWM-driven fin is a
 //! periodic system of period `T_p = 1/f_p`. Its state at the start of a PWM cycle — the modal
 //! state `{ξ, ξ'}` and the gas masses of both cylinders — is mapped by the exact coupled
 //! simulation of one cycle, `z_{k+1} = F(z_k)`. The steady saw tooth is a fixed point

@@ -1,5 +1,5 @@
 //! Nonlinear flutter boundaries from time marching (the paper's "Nonlinear Flutter Boundaries"
-//! section, DESIGN.md §4).
+//! section, docs/boundaries.md).
 //!
 //! * [`paper`] — the paper's protocol: velocity steps of 5 m/s until the response stops
 //!   converging, then 1 m/s steps from the last converging velocity until beating appears.

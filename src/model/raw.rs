@@ -308,7 +308,7 @@ pub struct RawActuator {
     pub friction_dynamic: f64,
     /// Eq 16's `P_s`, the O-ring's assembly pressure, Pa (default: the supply pressure).
     pub oring_assembly_pressure_pa: Option<f64>,
-    // Options beyond the paper (DESIGN.md §3); each default reproduces the paper.
+    // Options beyond the paper (docs/theory.md §8.9 and the README's [actuator] row); each default reproduces the paper.
     pub polytropic_exponent: Option<f64>,
     pub laminar_band: Option<f64>,
     pub dead_volume_m3: Option<f64>,

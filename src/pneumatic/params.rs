@@ -1,5 +1,5 @@
 //! The actuator parameter set: the model file's [`ActuatorSpec`] (paper Eq 11-16 inputs) plus the
-//! options a pneumatics engineer asks for beyond the paper (DESIGN.md §3). Every option's default
+//! options a pneumatics engineer asks for beyond the paper (docs/architecture.md). Every option's default
 //! reproduces the paper: isothermal gas, no dead volume beyond the given mid-stroke volume,
 //! instantaneous valves, an infinite supply, no seal leakage.
 

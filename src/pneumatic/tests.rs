@@ -511,7 +511,7 @@ fn friction_regularization_scale_does_not_change_the_forced_response() {
 
 #[test]
 fn gas_integration_converges_under_step_halving_with_a_moving_piston() {
-    // Δt-halving study (DESIGN.md §3): a prescribed 60 Hz pitch oscillation with PWM at 35 %;
+    // Δt-halving study (docs/verification.md): a prescribed 60 Hz pitch oscillation with PWM at 35 %;
     // the cylinder pressures at 0.1 s for Δt = 1e-4 … 2.5e-5 s vs a 3.125e-6 s reference (the
     // sub-step is capped at C/λ ≈ 1e-4 s, so larger Δt all integrate the gas alike).
     let act = actuator(0.35);

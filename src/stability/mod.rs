@@ -1,5 +1,5 @@
 //! Stability tools for a periodically forced system: Floquet multipliers of a one-period map and
-//! the matrix pencil fit of a sampled response (DESIGN.md §4, "Stability and flutter boundaries").
+//! the matrix pencil fit of a sampled response (docs/theory.md §9).
 //!
 //! # What this answers
 //!
