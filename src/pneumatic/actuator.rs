@@ -647,25 +647,7 @@ impl PneumaticActuator {
             };
             let lambda = self.jacobian_bound(&y, valves, v_min);
             let len = seg_end - t;
-            // `ceil` without the library call (the same integer for every finite ratio ≥ 0;
-            // a NaN gives 0 as before, then 1).
-            let ratio = len * lambda / self.params.substep_courant;
-            let n = if ratio <= 1.0 {
-                // The usual single sub-step, without the saturating conversion.
-                1
-            } else {
-                let mut n = ratio as usize;
-                if (n as f64) < ratio {
-                    n += 1;
-                }
-                n.max(1)
-            };
-            if n > MAX_SUBSTEPS {
-                return Err(PneumaticError::TooManySubsteps {
-                    dt_s,
-                    max: MAX_SUBSTEPS,
-                });
-            }
+            let n = self.substep_count(len, lambda, dt_s)?;
             // `len/1 = len`, written out: the usual single sub-step's length is then known
             // without waiting for the Jacobian bound (a chain of divisions on the state).
             let h = if n == 1 { len } else { len / n as f64 };
@@ -753,25 +735,9 @@ impl PneumaticActuator {
                 Some(v) => v,
                 None => self.valves(0.5 * (t + seg_end)),
             };
-            // The sub-step count is piecewise constant in the state (zero derivative).
             let lambda = self.jacobian_bound(&y, valves, v_min);
             let len = seg_end - t;
-            let ratio = len * lambda / self.params.substep_courant;
-            let n = if ratio <= 1.0 {
-                1
-            } else {
-                let mut n = ratio as usize;
-                if (n as f64) < ratio {
-                    n += 1;
-                }
-                n.max(1)
-            };
-            if n > MAX_SUBSTEPS {
-                return Err(PneumaticError::TooManySubsteps {
-                    dt_s,
-                    max: MAX_SUBSTEPS,
-                });
-            }
+            let n = self.substep_count(len, lambda, dt_s)?;
             let h = if n == 1 { len } else { len / n as f64 };
             Segment::new(self, motion, dt_s, valves, &y).integrate_tangent_plain(
                 &mut y,
@@ -875,6 +841,33 @@ impl PneumaticActuator {
         }
         // Not reached for finite pitches (a NaN pitch fails the volume checks).
         Ok(v_min)
+    }
+
+    /// The RK4 sub-steps of a segment of length `len_s` whose Jacobian bound is `lambda`:
+    /// `⌈len λ / C⌉`, at least 1, refused beyond [`MAX_SUBSTEPS`] (the primal and the tangent
+    /// step count alike; the count is piecewise constant in the state, zero derivative).
+    #[inline(always)]
+    fn substep_count(&self, len_s: f64, lambda: f64, dt_s: f64) -> Result<usize, PneumaticError> {
+        // `ceil` without the library call (the same integer for every finite ratio ≥ 0;
+        // a NaN gives 0 as before, then 1).
+        let ratio = len_s * lambda / self.params.substep_courant;
+        let n = if ratio <= 1.0 {
+            // The usual single sub-step, without the saturating conversion.
+            1
+        } else {
+            let mut n = ratio as usize;
+            if (n as f64) < ratio {
+                n += 1;
+            }
+            n.max(1)
+        };
+        if n > MAX_SUBSTEPS {
+            return Err(PneumaticError::TooManySubsteps {
+                dt_s,
+                max: MAX_SUBSTEPS,
+            });
+        }
+        Ok(n)
     }
 
     /// An upper bound of the gas ODE's Jacobian norm on a segment (module doc), 1/s.
