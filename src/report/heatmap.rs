@@ -7,8 +7,8 @@ use std::path::Path;
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 
-use super::files::{OutputError, write_atomic};
-use super::plot::{encode_png, register_font};
+use super::files::OutputError;
+use super::plot::write_png_svg;
 
 /// Values over the grid `xs × ys`; `values[j][i]` is at `(xs[i], ys[j])`.
 #[derive(Debug, Clone)]
@@ -166,32 +166,7 @@ impl HeatMap {
 
     /// Render to `stem.png` and `stem.svg`.
     pub fn write(&self, stem: &Path) -> Result<(), OutputError> {
-        register_font();
-        let (w, h) = (900u32, 600u32);
-        let png = stem.with_extension("png");
-        let mut buf = vec![0u8; (w * h * 3) as usize];
-        {
-            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-            self.draw(root).map_err(|message| OutputError::Plot {
-                path: png.clone(),
-                message,
-            })?;
-        }
-        let img = encode_png(&buf, w, h).map_err(|message| OutputError::Plot {
-            path: png.clone(),
-            message,
-        })?;
-        write_atomic(&png, &img)?;
-        let svg_path = stem.with_extension("svg");
-        let mut svg = String::new();
-        {
-            let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
-            self.draw(root).map_err(|message| OutputError::Plot {
-                path: svg_path.clone(),
-                message,
-            })?;
-        }
-        write_atomic(&svg_path, svg.as_bytes())
+        write_png_svg(stem, |root| self.draw(root), |root| self.draw(root))
     }
 }
 

@@ -11,7 +11,7 @@ use super::files::{OutputError, write_atomic};
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-pub(super) fn register_font() {
+fn register_font() {
     REGISTER.call_once(|| {
         // The embedded font is a valid TrueType file; failure would be a build defect.
         plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
@@ -205,37 +205,47 @@ impl Plot {
 
     /// Render to `stem.png` and `stem.svg`.
     pub fn write(&self, stem: &Path) -> Result<(), OutputError> {
-        register_font();
-        let (w, h) = (900u32, 600u32);
-        let png = stem.with_extension("png");
-        let mut buf = vec![0u8; (w * h * 3) as usize];
-        {
-            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-            self.draw(root).map_err(|message| OutputError::Plot {
-                path: png.clone(),
-                message,
-            })?;
-        }
-        let img = encode_png(&buf, w, h).map_err(|message| OutputError::Plot {
-            path: png.clone(),
-            message,
-        })?;
-        write_atomic(&png, &img)?;
-        let svg_path = stem.with_extension("svg");
-        let mut svg = String::new();
-        {
-            let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
-            self.draw(root).map_err(|message| OutputError::Plot {
-                path: svg_path.clone(),
-                message,
-            })?;
-        }
-        write_atomic(&svg_path, svg.as_bytes())
+        write_png_svg(stem, |root| self.draw(root), |root| self.draw(root))
     }
 }
 
+/// Render one figure to `stem.png` (900 × 600, encoded in memory) and `stem.svg`, both written
+/// atomically; `png` and `svg` draw it on each backend (the same drawing code, two backends).
+pub(super) fn write_png_svg(
+    stem: &Path,
+    png: impl FnOnce(DrawingArea<BitMapBackend, plotters::coord::Shift>) -> Result<(), String>,
+    svg: impl FnOnce(DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<(), String>,
+) -> Result<(), OutputError> {
+    register_font();
+    let (w, h) = (900u32, 600u32);
+    let png_path = stem.with_extension("png");
+    let mut buf = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        png(root).map_err(|message| OutputError::Plot {
+            path: png_path.clone(),
+            message,
+        })?;
+    }
+    let img = encode_png(&buf, w, h).map_err(|message| OutputError::Plot {
+        path: png_path.clone(),
+        message,
+    })?;
+    write_atomic(&png_path, &img)?;
+    let svg_path = stem.with_extension("svg");
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
+        svg(root).map_err(|message| OutputError::Plot {
+            path: svg_path.clone(),
+            message,
+        })?;
+    }
+    write_atomic(&svg_path, text.as_bytes())
+}
+
 /// Encode an RGB buffer as PNG in memory (so the file itself is written atomically).
-pub(super) fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, String> {
+fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, String> {
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, w, h);
