@@ -271,18 +271,26 @@ pub(crate) fn key_line(command: &str, key: u64) -> String {
     format!("# pneuflutter {command}.partial key={key:016x}\n")
 }
 
-/// The finished rows of `path` (without an error), when its key is `key`.
-fn resumable_rows(path: &Path, key: u64) -> Result<Vec<Row>> {
+/// The text of the partial stream `path` of `command`, when its first line carries `key`
+/// (a stream of another model file or other options is refused, naming the file).
+pub(crate) fn read_partial(path: &Path, command: &str, key: u64) -> Result<String> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("--resume: cannot read {}", path.display()))?;
+    let expected = key_line(command, key);
     let first = text.lines().next().unwrap_or("");
-    if first.trim_end() != partial_key_line(key).trim_end() {
+    if first.trim_end() != expected.trim_end() {
         anyhow::bail!(
             "--resume: {} was written for another model file or other options (its first line is not `{}`); remove it, or run without --resume",
             path.display(),
-            partial_key_line(key).trim_end()
+            expected.trim_end()
         );
     }
+    Ok(text)
+}
+
+/// The finished rows of `path` (without an error), when its key is `key`.
+fn resumable_rows(path: &Path, key: u64) -> Result<Vec<Row>> {
+    let text = read_partial(path, "boundary", key)?;
     let mut reader = csv::ReaderBuilder::new()
         .comment(Some(b'#'))
         .from_reader(text.as_bytes());

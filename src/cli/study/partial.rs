@@ -12,7 +12,7 @@ use std::sync::Mutex;
 
 use anyhow::{Context, Result};
 
-use super::super::boundary::{Row, csv_line, fnv1a, header, key_line};
+use super::super::boundary::{Row, csv_line, fnv1a, header, key_line, read_partial};
 use super::{Plan, StudyRow, Vary, variant_map, variant_values};
 
 /// The stream's file name in the output directory.
@@ -128,17 +128,7 @@ fn read(
     varies: &[Vary],
     n_variants: usize,
 ) -> Result<HashMap<(usize, u64), StudyRow>> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("--resume: cannot read {}", path.display()))?;
-    let first = text.lines().next().unwrap_or("");
-    let expected = key_line("study", key);
-    if first.trim_end() != expected.trim_end() {
-        anyhow::bail!(
-            "--resume: {} was written for another model file or other options (its first line is not `{}`); remove it, or run without --resume",
-            path.display(),
-            expected.trim_end()
-        );
-    }
+    let text = read_partial(path, "study", key)?;
     let mut reader = csv::ReaderBuilder::new()
         .comment(Some(b'#'))
         .from_reader(text.as_bytes());
