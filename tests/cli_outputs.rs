@@ -3,6 +3,8 @@
 
 mod common;
 
+#[cfg(unix)]
+use common::interrupt_once_streamed;
 use common::{bin, example, json, scratch, succeed};
 
 fn names(dir: &std::path::Path) -> Vec<String> {
@@ -67,28 +69,9 @@ fn an_interrupted_boundary_sweep_resumes_to_the_same_table() {
     let fin = example("clamped_fin.toml");
     let dir = scratch("outputs_resume");
     let d = dir.to_str().unwrap();
-    let mut child = bin()
-        .args(["boundary", &fin, "--json", "--out", d])
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .expect("binary runs");
     let partial = dir.join("boundary.partial.csv");
-    let t0 = std::time::Instant::now();
-    let mut interrupted = false;
-    while t0.elapsed().as_secs() < 60 {
-        let lines = std::fs::read_to_string(&partial).map_or(0, |t| t.lines().count());
-        if lines >= 5 {
-            // SAFETY: sends SIGINT to the child we spawned (its pid is alive until waited on).
-            unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
-            interrupted = true;
-            break;
-        }
-        if child.try_wait().unwrap().is_some() {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    let status = child.wait().unwrap();
+    let (interrupted, status) =
+        interrupt_once_streamed(&["boundary", &fin, "--json", "--out", d], &partial, 5);
     if interrupted {
         assert!(!status.success(), "interrupted");
         assert!(

@@ -152,28 +152,8 @@ fn an_interrupted_study_resumes_to_the_same_rows() {
     ];
     let mut with_out = args.to_vec();
     with_out.extend(["--out", d]);
-    let mut child = bin()
-        .args(&with_out)
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .expect("binary runs");
     let partial = dir.join("study.partial.csv");
-    let t0 = std::time::Instant::now();
-    let mut interrupted = false;
-    while t0.elapsed().as_secs() < 60 {
-        let lines = std::fs::read_to_string(&partial).map_or(0, |t| t.lines().count());
-        if lines >= 5 {
-            // SAFETY: sends SIGINT to the child we spawned (its pid is alive until waited on).
-            unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
-            interrupted = true;
-            break;
-        }
-        if child.try_wait().unwrap().is_some() {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    let status = child.wait().unwrap();
+    let (interrupted, status) = interrupt_once_streamed(&with_out, &partial, 5);
     if interrupted {
         assert!(!status.success(), "interrupted");
         assert!(partial.exists(), "the partial stream stays for --resume");

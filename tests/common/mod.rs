@@ -158,3 +158,35 @@ impl Rng {
         &xs[self.below(xs.len())]
     }
 }
+
+/// Run the binary with `args` (stdout discarded) and interrupt it (SIGINT) once its partial
+/// stream `partial` has `lines` lines, within 60 s; wait for it. Returns whether it was
+/// interrupted (false: it finished first) and its exit status.
+#[cfg(unix)]
+pub fn interrupt_once_streamed(
+    args: &[&str],
+    partial: &std::path::Path,
+    lines: usize,
+) -> (bool, std::process::ExitStatus) {
+    let mut child = bin()
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .expect("binary runs");
+    let t0 = std::time::Instant::now();
+    let mut interrupted = false;
+    while t0.elapsed().as_secs() < 60 {
+        let n = std::fs::read_to_string(partial).map_or(0, |t| t.lines().count());
+        if n >= lines {
+            // SAFETY: sends SIGINT to the child we spawned (its pid is alive until waited on).
+            unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+            interrupted = true;
+            break;
+        }
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    (interrupted, child.wait().unwrap())
+}
