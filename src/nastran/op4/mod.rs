@@ -97,36 +97,31 @@ pub struct Op4Matrix {
     pub values: Values,
 }
 
+/// The entries `at(i, j)` column by column (OP4's order).
+fn column_major<T>(nrows: usize, ncols: usize, at: impl Fn(usize, usize) -> T) -> Vec<T> {
+    let mut v = Vec::with_capacity(nrows * ncols);
+    for j in 0..ncols {
+        for i in 0..nrows {
+            v.push(at(i, j));
+        }
+    }
+    v
+}
+
 impl Op4Matrix {
     /// A real double-precision dense matrix (form 1 if square, else 2).
     pub fn from_real(name: &str, m: &Mat<f64>) -> Self {
-        let (nrows, ncols) = (m.nrows(), m.ncols());
-        let mut v = Vec::with_capacity(nrows * ncols);
-        for j in 0..ncols {
-            for i in 0..nrows {
-                v.push(m[(i, j)]);
-            }
-        }
-        Self {
-            name: name.into(),
-            nrows,
-            ncols,
-            form: if nrows == ncols { 1 } else { 2 },
-            precision: Precision::Double,
-            storage: Storage::Dense,
-            values: Values::Real(v),
-        }
+        let v = column_major(m.nrows(), m.ncols(), |i, j| m[(i, j)]);
+        Self::dense(name, m.nrows(), m.ncols(), Values::Real(v))
     }
 
     /// A complex double-precision dense matrix (form 1 if square, else 2).
     pub fn from_complex(name: &str, m: &Mat<c64>) -> Self {
-        let (nrows, ncols) = (m.nrows(), m.ncols());
-        let mut v = Vec::with_capacity(nrows * ncols);
-        for j in 0..ncols {
-            for i in 0..nrows {
-                v.push(m[(i, j)]);
-            }
-        }
+        let v = column_major(m.nrows(), m.ncols(), |i, j| m[(i, j)]);
+        Self::dense(name, m.nrows(), m.ncols(), Values::Complex(v))
+    }
+
+    fn dense(name: &str, nrows: usize, ncols: usize, values: Values) -> Self {
         Self {
             name: name.into(),
             nrows,
@@ -134,7 +129,7 @@ impl Op4Matrix {
             form: if nrows == ncols { 1 } else { 2 },
             precision: Precision::Double,
             storage: Storage::Dense,
-            values: Values::Complex(v),
+            values,
         }
     }
 
