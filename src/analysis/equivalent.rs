@@ -17,9 +17,10 @@ use crate::simulate::{DutyCommand, SimulationError, SimulationOptions, simulate}
 use crate::system::AeroelasticSystem;
 
 /// Which steady-state `P/V` defines the spring.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Spring {
+    #[default]
     Max,
     Mean,
     Min,
@@ -27,6 +28,15 @@ pub enum Spring {
 
 impl Spring {
     pub const ALL: [Spring; 3] = [Spring::Max, Spring::Mean, Spring::Min];
+
+    /// The spring's name as the JSON and CSV spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Max => "max",
+            Self::Mean => "mean",
+            Self::Min => "min",
+        }
+    }
 }
 
 /// Errors of the equivalent analysis.
@@ -47,8 +57,8 @@ pub enum EquivalentError {
     },
 }
 
-/// One equivalent spring and its linear flutter.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// One equivalent spring and its linear flutter (a line of `equivalent.csv`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct EquivalentPoint {
     pub dc_percent: f64,
     pub spring: Spring,
@@ -114,4 +124,183 @@ pub fn equivalent_boundary(
         });
     }
     Ok(out)
+}
+
+/// How the caller names an equivalent request's options in messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EquivalentNames {
+    pub dc: &'static str,
+    pub velocity: &'static str,
+    pub velocity_start: &'static str,
+    /// The boundary search's options (the nonlinear comparison).
+    pub boundary: super::boundary::BoundaryNames,
+}
+
+impl EquivalentNames {
+    /// The command line's flags.
+    pub const FLAGS: Self = Self {
+        dc: "--dc",
+        velocity: "--velocity",
+        velocity_start: "--velocity-start",
+        boundary: super::boundary::BoundaryNames::FLAGS,
+    };
+    /// Keyword arguments (the Python package).
+    pub const KEYWORDS: Self = Self {
+        dc: "dc",
+        velocity: "velocity",
+        velocity_start: "velocity_start",
+        boundary: super::boundary::BoundaryNames::KEYWORDS,
+    };
+}
+
+/// An equivalent-system request (the paper's Figs 6-7): the duty cycles (percent, default 0,
+/// 5, …, 100), the velocity of the nonlinear run whose steady `P/V` defines the springs
+/// (default the model's `[flight] velocity_m_s`), and optionally the nonlinear paper-criterion
+/// boundary at the same duty cycles (no friction), searched from `velocity_start_m_s`
+/// (default: 90 % of the lowest equivalent flutter velocity, not below the model's
+/// `velocity_min_m_s`: far below flutter the static deflection at high DC can reach the
+/// divergence guard).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EquivalentRequest {
+    pub dc_percent: Option<Vec<f64>>,
+    pub velocity_m_s: Option<f64>,
+    pub with_nonlinear: bool,
+    pub velocity_start_m_s: Option<f64>,
+    pub names: EquivalentNames,
+}
+
+impl Default for EquivalentRequest {
+    fn default() -> Self {
+        Self {
+            dc_percent: None,
+            velocity_m_s: None,
+            with_nonlinear: false,
+            velocity_start_m_s: None,
+            names: EquivalentNames::FLAGS,
+        }
+    }
+}
+
+/// Why an equivalent request is refused or failed.
+#[derive(Debug, thiserror::Error)]
+pub enum EquivalentRequestError {
+    #[error("{0}")]
+    Refused(String),
+    #[error("{file}: cannot build the aeroelastic system")]
+    System {
+        file: std::path::PathBuf,
+        #[source]
+        source: crate::system::SystemError,
+    },
+    #[error("equivalent system at DC {dc_percent} %")]
+    Point {
+        dc_percent: f64,
+        #[source]
+        source: EquivalentError,
+    },
+    #[error(transparent)]
+    Boundary(#[from] super::boundary::BoundaryError),
+}
+
+/// The equivalent springs and their flutter, and the nonlinear boundary if asked: the
+/// `equivalent --json` object of the command line.
+#[derive(Debug, Clone, Serialize)]
+pub struct EquivalentReport {
+    pub model: String,
+    pub reference_velocity_m_s: f64,
+    /// Three springs (max, mean, min P/V) per duty cycle, in the order asked.
+    pub boundary: Vec<EquivalentPoint>,
+    pub nonlinear: Option<Vec<super::boundary::BoundaryRow>>,
+    pub wall_time_s: f64,
+}
+
+/// The equivalent system of `model` as `r` asks; `tick` is called once per finished duty
+/// cycle of each stage (springs, then the nonlinear boundary).
+pub fn equivalent(
+    model: &crate::model::Model,
+    r: &EquivalentRequest,
+    tick: &(dyn Fn() + Sync),
+) -> Result<EquivalentReport, EquivalentRequestError> {
+    use super::boundary::{BoundaryRequest, plan};
+    let refuse = EquivalentRequestError::Refused;
+    let n = r.names;
+    if model.actuator.is_none() {
+        return Err(refuse(format!(
+            "{}: the model has no [actuator] table; equivalent needs the pneumatic actuator",
+            model.file.display()
+        )));
+    }
+    let dcs = r
+        .dc_percent
+        .clone()
+        .unwrap_or_else(|| (0..=20).map(|k| 5.0 * k as f64).collect());
+    super::checks::duty_cycles(&dcs, n.dc).map_err(refuse)?;
+    let u_ref = r
+        .velocity_m_s
+        .or(model.flight.velocity_m_s)
+        .ok_or_else(|| {
+            refuse(format!(
+                "{}: no reference velocity for the steady P/V: give {} or [flight] velocity_m_s",
+                model.file.display(),
+                n.velocity
+            ))
+        })?;
+    super::checks::velocity(n.velocity, u_ref, model).map_err(refuse)?;
+    if let Some(u) = r.velocity_start_m_s {
+        super::checks::velocity(n.velocity_start, u, model).map_err(refuse)?;
+    }
+    let sys = AeroelasticSystem::build(model, Some(0.0)).map_err(|source| {
+        EquivalentRequestError::System {
+            file: model.file.clone(),
+            source,
+        }
+    })?;
+    let velocities = super::linear_flutter::default_velocities(&sys);
+    let options = crate::simulate::options_for_model(model);
+    let clock = std::time::Instant::now();
+    let fractions: Vec<f64> = dcs.iter().map(|d| d / 100.0).collect();
+    let results = crate::boundary::sweep_duty_cycles(
+        &fractions,
+        |dc| equivalent_boundary(&sys, dc, u_ref, options.clone(), &velocities),
+        |_| tick(),
+    );
+    let mut points = Vec::new();
+    for (r, &d) in results.into_iter().zip(&dcs) {
+        points.extend(r.map_err(|source| EquivalentRequestError::Point {
+            dc_percent: d,
+            source,
+        })?);
+    }
+    let nonlinear = if r.with_nonlinear {
+        let lowest = points
+            .iter()
+            .filter_map(|p| p.flutter_velocity_m_s)
+            .fold(f64::INFINITY, f64::min);
+        let floor = model.analysis.velocity_min_m_s;
+        let start = r.velocity_start_m_s.unwrap_or(if lowest.is_finite() {
+            (0.9 * lowest).floor().max(floor)
+        } else {
+            floor
+        });
+        let request = BoundaryRequest {
+            dc_percent: Some(dcs.clone()),
+            velocity_start_m_s: Some(start),
+            names: n.boundary,
+            ..BoundaryRequest::default()
+        };
+        Some(
+            plan(model, &request)?
+                .run(model, &[], &|_| tick())?
+                .boundary,
+        )
+    } else {
+        None
+    };
+    Ok(EquivalentReport {
+        model: model.name.clone(),
+        reference_velocity_m_s: u_ref,
+        boundary: points,
+        nonlinear,
+        wall_time_s: clock.elapsed().as_secs_f64(),
+    })
 }

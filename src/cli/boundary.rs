@@ -1,7 +1,8 @@
 //! `pneuflutter boundary MODEL [--dc LIST] [--criterion paper] [--friction|--no-friction|
-//! --both-friction] [--json] [--out DIR]`: the nonlinear flutter velocity vs duty cycle by the
-//! paper's protocol (Fig 5), duty cycles in parallel with a progress bar; rows stream to
-//! `DIR/boundary.partial.csv` as they finish and `boundary.csv` is written atomically at the end.
+//! --both-friction] [--json] [--out DIR]`: the nonlinear flutter velocity vs duty cycle
+//! ([`pneuflutter::analysis::boundary`]), duty cycles in parallel with a progress bar; rows
+//! stream to `DIR/boundary.partial.csv` as they finish and `boundary.csv` is written
+//! atomically at the end.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -9,23 +10,20 @@ use std::sync::Mutex;
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use pneuflutter::boundary::equilibrium::{EquilibriumBoundary, vented_boundary};
-use pneuflutter::boundary::floquet::{
-    FloquetBoundary, FloquetOptions, FloquetProtocol, floquet_boundary,
+use pneuflutter::analysis::boundary::{
+    self as lib, BoundaryNames, BoundaryReport, BoundaryRequest, FrictionCases,
 };
-use pneuflutter::boundary::{
-    BisectionProtocol, DampingBoundary, DampingOptions, PaperBoundary, PaperProtocol,
-    damping_boundary, paper_boundary, sweep_duty_cycles,
-};
+use pneuflutter::output::write_records;
 use pneuflutter::report::plot::Plot;
-use pneuflutter::report::{write_atomic, write_json};
-use pneuflutter::simulate::{SimulationOptions, options_for_model};
-use pneuflutter::stability::floquet::Departure;
+use pneuflutter::report::write_json;
 use pneuflutter::system::AeroelasticSystem;
-use serde::Serialize;
 
-/// Stability criterion of a boundary.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
+pub(crate) use pneuflutter::analysis::boundary::{
+    BoundaryRow as Row, BoundarySearch as Search, departure_name,
+};
+
+/// Stability criterion of a boundary ([`lib::Criterion`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Criterion {
     /// The paper's: first beating response, 5 m/s then 1 m/s velocity steps.
@@ -35,9 +33,19 @@ pub enum Criterion {
     /// `--tolerance`.
     Damping,
     /// Floquet multipliers of the periodic orbit: Newton shooting of the exact one-cycle map,
-    /// finite-difference monodromy; `max|μ| = 1` bisected to `--tolerance` (with friction: the
+    /// exact (tangent) monodromy; `max|μ| = 1` bisected to `--tolerance` (with friction: the
     /// stick law, its tangent taking each step's stick or slip branch).
     Floquet,
+}
+
+impl From<Criterion> for lib::Criterion {
+    fn from(c: Criterion) -> Self {
+        match c {
+            Criterion::Paper => Self::Paper,
+            Criterion::Damping => Self::Damping,
+            Criterion::Floquet => Self::Floquet,
+        }
+    }
 }
 
 #[derive(clap::Args)]
@@ -91,150 +99,10 @@ pub struct Args {
     pub resume: bool,
 }
 
-/// One row of the output (`boundary` array of the JSON, a line of boundary.csv).
-#[derive(Debug, Clone, Serialize, serde::Deserialize)]
-pub struct Row {
-    pub dc_percent: f64,
-    pub friction: bool,
-    pub flutter_velocity_m_s: Option<f64>,
-    pub frequency_hz: Option<f64>,
-    pub response_at_boundary: Option<String>,
-    /// Highest velocity found stable below the boundary (paper: converging; damping: the stable
-    /// end of the final bracket), m/s.
-    pub last_stable_m_s: Option<f64>,
-    /// True when the first analysable velocity already fluttered: no stable velocity below it,
-    /// so no flutter velocity (see `unstable_from_m_s`).
-    pub at_sweep_start: bool,
-    /// With `at_sweep_start`: the lowest velocity found unstable, m/s.
-    pub unstable_from_m_s: Option<f64>,
-    /// The highest velocity below the boundary (or up to the maximum, without one) where the
-    /// run ended at a limit instead of a flutter statement, m/s, and that limit
-    /// (`static_limit`: the steady hinge moment drives the fin past the pitch guard;
-    /// `stroke_limit`: a piston bottoms out; `undetermined`).
-    pub limit_up_to_m_s: Option<f64>,
-    pub limit: Option<String>,
-    pub simulations: usize,
-    /// Floquet: how the dominant multiplier leaves the unit circle (plus_one, minus_one,
-    /// complex_pair).
-    pub departure: Option<String>,
-    /// Floquet: the dominant multiplier's frequency folded into [0, f_p/2], Hz.
-    pub folded_frequency_hz: Option<f64>,
-    /// Why the search failed at this duty cycle (the row then has no velocity).
-    pub error: Option<String>,
-}
-
-impl From<&PaperBoundary> for Row {
-    fn from(b: &PaperBoundary) -> Self {
-        Self {
-            dc_percent: b.dc_percent,
-            friction: b.friction,
-            flutter_velocity_m_s: b.flutter_velocity_m_s,
-            frequency_hz: b.frequency_hz,
-            response_at_boundary: b.response_at_boundary.map(|r| r.name().to_string()),
-            last_stable_m_s: b.last_converging_m_s,
-            at_sweep_start: b.at_sweep_start,
-            unstable_from_m_s: b.unstable_from_m_s,
-            limit_up_to_m_s: b.limit_up_to_m_s,
-            limit: b.limit_outcome.map(|r| r.name().to_string()),
-            simulations: b.runs.len(),
-            departure: None,
-            folded_frequency_hz: None,
-            error: None,
-        }
-    }
-}
-
-impl From<&DampingBoundary> for Row {
-    fn from(b: &DampingBoundary) -> Self {
-        Self {
-            dc_percent: b.dc_percent,
-            friction: b.friction,
-            flutter_velocity_m_s: b.flutter_velocity_m_s,
-            frequency_hz: b.frequency_hz,
-            response_at_boundary: None,
-            last_stable_m_s: b.bracket_m_s.map(|(a, _)| a),
-            at_sweep_start: b.at_sweep_start,
-            unstable_from_m_s: b.unstable_from_m_s,
-            limit_up_to_m_s: b.limit_up_to_m_s,
-            limit: b.limit_outcome.map(|r| r.name().to_string()),
-            // Three runs per point: up to the window, then the reference and the perturbed continuation.
-            simulations: 3 * b.evaluations.len(),
-            departure: None,
-            folded_frequency_hz: None,
-            error: None,
-        }
-    }
-}
-
-impl From<&EquilibriumBoundary> for Row {
-    fn from(b: &EquilibriumBoundary) -> Self {
-        Self {
-            dc_percent: 0.0,
-            friction: false,
-            flutter_velocity_m_s: b.flutter_velocity_m_s,
-            frequency_hz: b.frequency_hz,
-            response_at_boundary: Some("vented_equilibrium".into()),
-            last_stable_m_s: b.bracket_m_s.map(|(a, _)| a),
-            at_sweep_start: b.at_sweep_start,
-            unstable_from_m_s: b.unstable_from_m_s,
-            limit_up_to_m_s: None,
-            limit: None,
-            simulations: 0,
-            departure: None,
-            folded_frequency_hz: None,
-            error: None,
-        }
-    }
-}
-
-/// The snake_case name of a departure, as in the JSON and CSV outputs.
-pub(crate) fn departure_name(d: Departure) -> &'static str {
-    match d {
-        Departure::PlusOne => "plus_one",
-        Departure::MinusOne => "minus_one",
-        Departure::ComplexPair => "complex_pair",
-    }
-}
-
-impl From<&FloquetBoundary> for Row {
-    fn from(b: &FloquetBoundary) -> Self {
-        Self {
-            dc_percent: b.dc_percent,
-            friction: b.friction,
-            flutter_velocity_m_s: b.flutter_velocity_m_s,
-            frequency_hz: b.frequency_hz,
-            response_at_boundary: None,
-            last_stable_m_s: b.bracket_m_s.map(|(a, _)| a),
-            at_sweep_start: b.at_sweep_start,
-            unstable_from_m_s: b.unstable_from_m_s,
-            limit_up_to_m_s: b.limit_up_to_m_s,
-            limit: b.limit_outcome.map(|r| r.name().to_string()),
-            simulations: b.evaluations.iter().map(|e| e.map_evaluations).sum(),
-            departure: b.departure.map(|d| departure_name(d).to_string()),
-            folded_frequency_hz: b.folded_frequency_hz,
-            error: None,
-        }
-    }
-}
-
-#[derive(Serialize)]
-struct Summary<'a> {
-    model: &'a str,
-    criterion: Criterion,
-    velocity_start_m_s: f64,
-    velocity_max_m_s: f64,
-    coarse_step_m_s: f64,
-    fine_step_m_s: f64,
-    duration_s: f64,
-    time_step_s: f64,
-    wall_time_s: f64,
-    boundary: &'a [Row],
-}
-
 /// The CSV header: the row's field names.
 pub(crate) fn header() -> String {
     let mut w = csv::Writer::from_writer(Vec::new());
-    let _ = w.serialize(failed_row(0.0, false, &anyhow::anyhow!(""), true));
+    let _ = w.serialize(Row::failed(0.0, false, String::new()));
     let text = String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default();
     text.lines()
         .next()
@@ -250,20 +118,11 @@ pub(crate) fn csv_line(r: &Row) -> String {
     String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
 }
 
-fn opt(v: Option<f64>) -> String {
-    v.map_or(String::new(), |v| format!("{v:.6}"))
-}
-
 /// FNV-1a (64 bit) of a byte string: the key that ties a partial sweep to its model and options.
 pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
         (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
     })
-}
-
-/// The first line of `boundary.partial.csv`.
-fn partial_key_line(key: u64) -> String {
-    key_line("boundary", key)
 }
 
 /// The first line of a partial stream `<command>.partial.csv`: the key of its model and options.
@@ -309,55 +168,18 @@ fn resumable_rows(path: &Path, key: u64) -> Result<Vec<Row>> {
     Ok(rows)
 }
 
-/// What a row says besides its velocity, for the text output: where the search met a limit,
-/// and why a row has no velocity.
+/// What a row says besides its velocity, for the text output ([`Row::note`], with the flags).
 pub(crate) fn row_note(r: &Row) -> String {
-    let mut note = String::new();
-    if let (Some(u), Some(kind)) = (r.limit_up_to_m_s, r.limit.as_deref()) {
-        note.push_str(&format!("  {} up to {u:.1} m/s", kind.replace('_', " ")));
-    }
-    if r.at_sweep_start {
-        let u = r.unstable_from_m_s.unwrap_or(f64::NAN);
-        note.push_str(&match r.limit.as_deref() {
-            Some("undetermined") => format!(
-                "  (unstable from {u:.1} m/s; the runs below were undetermined, their transient outlasting the run: lengthen --duration; no boundary)"
-            ),
-            Some(_) => format!(
-                "  (unstable from {u:.1} m/s, the first velocity above the limit: flutter sets in where the fin cannot be trimmed; no boundary)"
-            ),
-            None => format!(
-                "  (unstable from {u:.1} m/s, the first velocity analysed: the boundary lies below it; lower --velocity-start)"
-            ),
-        });
-    } else if r.limit.as_deref() == Some("undetermined") {
-        note.push_str(
-            "  (undetermined runs: their transient outlasts the run; lengthen --duration)",
-        );
-    }
-    note
+    r.note("--duration", "--velocity-start")
 }
 
-/// A row without an answer: its search failed, or found no stable velocity below instability.
-fn unresolved(r: &Row) -> bool {
-    r.error.is_some() || r.at_sweep_start
-}
-
-/// Duty cycles given on the command line, checked (percent, −100 to 100).
+/// Duty cycles given on the command line, checked (percent, −100 to 100, distinct); without
+/// a list, 0, 5, …, 100.
 pub(crate) fn duty_cycles(list: Option<&Vec<f64>>) -> Result<Vec<f64>> {
     let dcs = list
         .cloned()
         .unwrap_or_else(|| (0..=20).map(|k| 5.0 * k as f64).collect());
-    if dcs.is_empty() {
-        anyhow::bail!("--dc: allowed is a comma-separated list of duty cycles, percent");
-    }
-    super::check_distinct_duty_cycles(&dcs)?;
-    for &d in &dcs {
-        if !(d.is_finite() && (-100.0..=100.0).contains(&d)) {
-            anyhow::bail!(
-                "--dc {d}: allowed is a duty cycle 0-100 % (negative, down to -100, drives cylinder 2)"
-            );
-        }
-    }
+    pneuflutter::analysis::checks::duty_cycles(&dcs, "--dc").map_err(anyhow::Error::msg)?;
     Ok(dcs)
 }
 
@@ -377,72 +199,6 @@ pub(crate) fn progress(len: usize, quiet: bool, what: &str) -> ProgressBar {
     bar
 }
 
-/// Boundaries at `dcs` (percent) in parallel by `boundary`, streaming each finished row to
-/// `stream` (if any) and ticking `bar`.
-pub(crate) fn boundaries<T, E>(
-    dcs: &[f64],
-    boundary: impl Fn(f64) -> Result<T, E> + Sync,
-    stream: Option<&Mutex<std::fs::File>>,
-    bar: &ProgressBar,
-) -> Vec<Result<T>>
-where
-    T: Send,
-    for<'a> &'a T: Into<Row>,
-    E: Send + Sync + std::error::Error + 'static,
-{
-    let fractions: Vec<f64> = dcs.iter().map(|d| d / 100.0).collect();
-    let results = sweep_duty_cycles(&fractions, boundary, |r| {
-        if let (Ok(b), Some(f)) = (r, stream) {
-            let mut f = f.lock().expect("stream lock");
-            // Streaming is best effort: the final boundary.csv is written atomically.
-            let _ = f.write_all(csv_line(&b.into()).as_bytes());
-            let _ = f.flush();
-        }
-        bar.inc(1);
-    });
-    results
-        .into_iter()
-        .zip(dcs)
-        .map(|(r, d)| r.with_context(|| format!("boundary at DC {d} %")))
-        .collect()
-}
-
-/// The duty cycles of one friction case still to compute, and where their rows stream.
-struct Sweep<'a> {
-    todo: &'a [f64],
-    friction: bool,
-    quiet: bool,
-    stream: Option<&'a Mutex<std::fs::File>>,
-    bar: &'a ProgressBar,
-}
-
-impl Sweep<'_> {
-    /// The boundaries of `todo` by `boundary`, in parallel, appended to `rows` (a failed DC as a
-    /// failed row) with their per-evaluation detail lines by `lines`.
-    fn rows<T, E>(
-        &self,
-        boundary: impl Fn(f64) -> Result<T, E> + Sync,
-        lines: impl Fn(&T) -> String,
-        rows: &mut Vec<Row>,
-        details: &mut String,
-    ) where
-        T: Send,
-        for<'a> &'a T: Into<Row>,
-        E: Send + Sync + std::error::Error + 'static,
-    {
-        let all = boundaries(self.todo, boundary, self.stream, self.bar);
-        for (b, &dc) in all.iter().zip(self.todo) {
-            match b {
-                Ok(b) => {
-                    rows.push(b.into());
-                    details.push_str(&lines(b));
-                }
-                Err(e) => rows.push(failed_row(dc, self.friction, e, self.quiet)),
-            }
-        }
-    }
-}
-
 /// An error and its causes on one line ([`super::new_causes`]).
 pub(crate) fn error_text(e: &anyhow::Error) -> String {
     std::iter::once(e.to_string())
@@ -451,79 +207,56 @@ pub(crate) fn error_text(e: &anyhow::Error) -> String {
         .join(": ")
 }
 
-/// A duty cycle whose search failed: kept in the table (no velocity) with the reason, so one
-/// degenerate point does not lose the rest of the sweep.
+/// A duty cycle whose search failed ([`Row::failed`]), its reason also printed as a warning
+/// unless `quiet`.
 pub(crate) fn failed_row(dc_percent: f64, friction: bool, e: &anyhow::Error, quiet: bool) -> Row {
+    let row = Row::failed(dc_percent, friction, error_text(e));
     if !quiet {
-        eprintln!("warning: DC {dc_percent} %: {}", error_text(e));
+        warn(&row);
     }
-    Row {
-        dc_percent,
-        friction,
-        flutter_velocity_m_s: None,
-        frequency_hz: None,
-        response_at_boundary: Some("failed".into()),
-        last_stable_m_s: None,
-        at_sweep_start: false,
-        unstable_from_m_s: None,
-        limit_up_to_m_s: None,
-        limit: None,
-        simulations: 0,
-        departure: None,
-        folded_frequency_hz: None,
-        error: Some(error_text(e)),
+    row
+}
+
+/// The warning of a failed row.
+fn warn(r: &Row) {
+    if let Some(e) = &r.error {
+        eprintln!("warning: DC {} %: {e}", r.dc_percent);
     }
 }
 
-/// The paper-criterion boundaries at `dcs` (percent).
-pub(crate) fn paper_boundaries(
+/// One duty cycle's boundary as a row ([`lib::boundary_row`]).
+pub(crate) fn boundary_row(
     sys: &AeroelasticSystem,
-    dcs: &[f64],
-    protocol: &PaperProtocol,
-    stream: Option<&Mutex<std::fs::File>>,
-    bar: &ProgressBar,
-) -> Result<Vec<PaperBoundary>> {
-    boundaries(dcs, |dc| paper_boundary(sys, dc, protocol), stream, bar)
-        .into_iter()
-        .collect()
+    dc_percent: f64,
+    criterion: Criterion,
+    friction: bool,
+    s: &Search,
+) -> Row {
+    lib::boundary_row(sys, dc_percent, criterion.into(), friction, s)
 }
 
 pub fn run(a: Args) -> Result<()> {
     let model = super::load_model(&a.model)?;
-    if model.actuator.is_none() {
-        anyhow::bail!(
-            "{}: the model has no [actuator] table; boundary needs the pneumatic actuator",
-            a.model.display()
-        );
-    }
-    let dcs = match &a.dc {
-        Some(list) => duty_cycles(Some(list))?,
-        None => (1..=20).map(|k| 5.0 * k as f64).collect(),
+    let request = BoundaryRequest {
+        dc_percent: a.dc.clone(),
+        criterion: a.criterion.into(),
+        friction: if a.both_friction {
+            FrictionCases::Both
+        } else if a.friction && !a.no_friction {
+            FrictionCases::On
+        } else {
+            FrictionCases::Off
+        },
+        velocity_start_m_s: a.velocity_start,
+        velocity_max_m_s: a.velocity_max,
+        steps_m_s: Some((a.steps[0], a.steps[1])),
+        tolerance_m_s: Some(a.tolerance),
+        duration_s: a.duration,
+        time_step_s: a.dt,
+        names: BoundaryNames::FLAGS,
     };
-    let duration = a.duration.unwrap_or(model.analysis.duration_s);
-    let dt = a.dt.unwrap_or(model.analysis.time_step_s);
-    let period = 1.0 / model.actuator.map_or(25.0, |s| s.pwm_frequency_hz);
-    if !(duration.is_finite() && duration >= 8.0 * period) {
-        anyhow::bail!(
-            "--duration {duration}: allowed is at least 8 PWM periods ({:.3} s): the classifier reads the envelope over the second half of each run",
-            8.0 * period
-        );
-    }
-    if !(dt.is_finite() && dt > 0.0 && dt < duration) {
-        anyhow::bail!("--dt {dt}: allowed is a finite time step > 0 s, shorter than the duration");
-    }
-    let (coarse, fine) = (a.steps[0], a.steps[1]);
-    let start = a.velocity_start.unwrap_or(model.analysis.velocity_min_m_s);
-    let max = a.velocity_max.unwrap_or(model.analysis.velocity_max_m_s);
-    super::check_run_length(duration, dt)?;
-    super::check_sweep((start, max), (coarse, fine, a.tolerance), &model)?;
-    let cases: Vec<bool> = if a.both_friction {
-        vec![false, true]
-    } else {
-        vec![a.friction && !a.no_friction]
-    };
-    let sys = AeroelasticSystem::build(&model, Some(0.0))
-        .with_context(|| format!("{}: cannot build the aeroelastic system", a.model.display()))?;
+    let plan = lib::plan(&model, &request)?;
+    let s = plan.search;
 
     // The partial stream's key: the model file's bytes and every option that shapes a row.
     let key = {
@@ -533,14 +266,14 @@ pub fn run(a: Args) -> Result<()> {
             "{:?}",
             (
                 a.criterion,
-                &cases,
-                start,
-                max,
-                coarse,
-                fine,
-                a.tolerance,
-                duration,
-                dt,
+                &plan.cases,
+                s.start_m_s,
+                s.max_m_s,
+                s.coarse_m_s,
+                s.fine_m_s,
+                s.tolerance_m_s,
+                s.duration_s,
+                s.time_step_s,
                 env!("CARGO_PKG_VERSION")
             )
         );
@@ -575,7 +308,7 @@ pub fn run(a: Args) -> Result<()> {
                 // A fresh stream (an existing one with no finished rows is started over).
                 f = std::fs::File::create(&path)
                     .with_context(|| format!("cannot create {}", path.display()))?;
-                f.write_all(partial_key_line(key).as_bytes())?;
+                f.write_all(key_line("boundary", key).as_bytes())?;
                 f.write_all(header().as_bytes())?;
             }
             Some(Mutex::new(f))
@@ -583,192 +316,34 @@ pub fn run(a: Args) -> Result<()> {
         None => None,
     };
     let bar = progress(
-        dcs.len() * cases.len() - resumed.len().min(dcs.len() * cases.len()),
+        plan.len() - resumed.len().min(plan.len()),
         a.json,
         "duty cycles",
     );
-    bar.set_message("paper-criterion boundary");
-    let clock = std::time::Instant::now();
-    let mut rows: Vec<Row> = Vec::new();
-    let mut details = String::new();
-    for &friction in &cases {
-        let simulation = SimulationOptions {
-            time_step_s: dt,
-            duration_s: duration,
-            friction,
-            ..options_for_model(&model)
-        };
-        // Duty cycles of this case finished in the resumed stream are not computed again.
-        let done = |d: f64| {
-            resumed
-                .iter()
-                .find(|r| r.friction == friction && r.dc_percent == d)
-                .cloned()
-        };
-        // DC 0 sends no pulse: its boundary is the vented equilibrium's linear stability, the
-        // same for every criterion (src/boundary/equilibrium.rs).
-        let mut vented: Option<Row> = None;
-        if dcs.contains(&0.0) && done(0.0).is_none() {
-            let row = if friction {
-                Err(anyhow::anyhow!(
-                    "DC 0 with friction: the fin rests in stiction, whose linearization is not defined; allowed without friction (--no-friction)"
-                ))
-            } else {
-                vented_boundary(&sys, start, max, coarse, a.tolerance, &simulation)
-                    .map(|b| Row::from(&b))
-                    .context("boundary at DC 0 % (vented equilibrium)")
-            };
-            let row = row.unwrap_or_else(|e| failed_row(0.0, friction, &e, a.json));
-            if let Some(f) = &stream {
-                let mut f = f.lock().expect("stream lock");
-                let _ = f.write_all(csv_line(&row).as_bytes());
-                let _ = f.flush();
-            }
-            bar.inc(1);
-            vented = Some(row);
+    bar.set_message(format!("{} boundary", plan.criterion.name()));
+    let on_row = |row: &Row| {
+        if let Some(f) = &stream {
+            let mut f = f.lock().expect("stream lock");
+            // Streaming is best effort: the final boundary.csv is written atomically.
+            let _ = f.write_all(csv_line(row).as_bytes());
+            let _ = f.flush();
         }
-        let todo: Vec<f64> = dcs
-            .iter()
-            .copied()
-            .filter(|&d| d != 0.0 && done(d).is_none())
-            .collect();
-        let mut computed: Vec<Row> = Vec::new();
-        let sweep = Sweep {
-            todo: &todo,
-            friction,
-            quiet: a.json,
-            stream: stream.as_ref(),
-            bar: &bar,
-        };
-        match a.criterion {
-            Criterion::Paper => {
-                let protocol = PaperProtocol {
-                    velocity_start_m_s: start,
-                    velocity_max_m_s: max,
-                    coarse_step_m_s: coarse,
-                    fine_step_m_s: fine,
-                    simulation,
-                };
-                sweep.rows(
-                    |dc| paper_boundary(&sys, dc, &protocol),
-                    |b| {
-                        b.runs
-                            .iter()
-                            .map(|r| {
-                                format!(
-                                    "{},{},{},{},{}\n",
-                                    b.dc_percent,
-                                    b.friction,
-                                    r.velocity_m_s,
-                                    r.response.name(),
-                                    opt(r.envelope_growth_per_cycle)
-                                )
-                            })
-                            .collect()
-                    },
-                    &mut computed,
-                    &mut details,
-                );
-            }
-            Criterion::Floquet => {
-                let protocol = FloquetProtocol {
-                    velocity_start_m_s: start,
-                    velocity_max_m_s: max,
-                    coarse_step_m_s: coarse,
-                    tolerance_m_s: a.tolerance,
-                    simulation,
-                    floquet: FloquetOptions::default(),
-                };
-                sweep.rows(
-                    |dc| floquet_boundary(&sys, dc, &protocol),
-                    |b| {
-                        b.evaluations
-                            .iter()
-                            .map(|e| {
-                                format!(
-                                    "{},{},{:.8},{:.8},{:.6},{},{:.3e},{}\n",
-                                    b.dc_percent,
-                                    e.velocity_m_s,
-                                    e.largest_modulus,
-                                    e.exponent_per_s,
-                                    e.folded_frequency_hz,
-                                    departure_name(e.departure),
-                                    e.orbit_residual,
-                                    e.map_evaluations
-                                )
-                            })
-                            .collect()
-                    },
-                    &mut computed,
-                    &mut details,
-                );
-            }
-            Criterion::Damping => {
-                let protocol = BisectionProtocol {
-                    velocity_start_m_s: start,
-                    velocity_max_m_s: max,
-                    coarse_step_m_s: coarse,
-                    tolerance_m_s: a.tolerance,
-                    simulation,
-                    damping: DampingOptions::default(),
-                };
-                sweep.rows(
-                    |dc| damping_boundary(&sys, dc, &protocol),
-                    |b| {
-                        b.evaluations
-                            .iter()
-                            .map(|e| {
-                                format!(
-                                    "{},{},{},{:.8},{:.8},{},{}\n",
-                                    b.dc_percent,
-                                    b.friction,
-                                    e.velocity_m_s,
-                                    e.multiplier_modulus,
-                                    e.growth_rate_per_s,
-                                    opt(e.frequency_hz),
-                                    opt(e.damping_ratio)
-                                )
-                            })
-                            .collect()
-                    },
-                    &mut computed,
-                    &mut details,
-                );
-            }
+        if !a.json {
+            warn(row);
         }
-        // The rows of this case in the order asked: resumed or just computed.
-        let mut fresh = computed.into_iter();
-        for &d in &dcs {
-            match done(d) {
-                Some(r) => rows.push(r),
-                None if d == 0.0 => rows.extend(vented.clone()),
-                None => rows.extend(fresh.next()),
-            }
-        }
-    }
-    bar.finish_and_clear();
-    let wall = clock.elapsed().as_secs_f64();
-    let summary = Summary {
-        model: &model.name,
-        criterion: a.criterion,
-        velocity_start_m_s: start,
-        velocity_max_m_s: max,
-        coarse_step_m_s: coarse,
-        fine_step_m_s: fine,
-        duration_s: duration,
-        time_step_s: dt,
-        wall_time_s: wall,
-        boundary: &rows,
+        bar.inc(1);
     };
+    let report = plan.run(&model, &resumed, &on_row)?;
+    bar.finish_and_clear();
     if let Some(dir) = &a.out {
-        write_outputs(dir, &summary, a.criterion, &details, &cases)?;
+        write_outputs(dir, &report, &plan.cases)?;
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print_human(&rows, wall);
+        print_human(&report.boundary, report.wall_time_s);
     }
-    all_resolved(&a.model, rows.iter())
+    all_resolved(&a.model, report.boundary.iter())
 }
 
 /// Exit status of a command that wrote its table: an error when any row is unresolved (a
@@ -778,7 +353,7 @@ pub(crate) fn all_resolved<'a>(
     rows: impl ExactSizeIterator<Item = &'a Row>,
 ) -> Result<()> {
     let total = rows.len();
-    let failed = rows.filter(|r| unresolved(r)).count();
+    let failed = rows.filter(|r| r.unresolved()).count();
     if failed > 0 {
         anyhow::bail!(
             "{}: {failed} of {total} boundaries unresolved (a failed search, or unstable from the first velocity analysed); the table has the reason per row",
@@ -788,42 +363,19 @@ pub(crate) fn all_resolved<'a>(
     Ok(())
 }
 
-fn write_outputs(
-    dir: &Path,
-    s: &Summary,
-    criterion: Criterion,
-    details: &str,
-    cases: &[bool],
-) -> Result<()> {
-    let mut text = header();
-    for r in s.boundary {
-        text.push_str(&csv_line(r));
+fn write_outputs(dir: &Path, s: &BoundaryReport, cases: &[bool]) -> Result<()> {
+    write_records(&dir.join("boundary.csv"), &s.boundary)?;
+    let d = &s.details;
+    match s.criterion {
+        lib::Criterion::Paper => write_records(&dir.join("runs.csv"), &d.paper_runs)?,
+        lib::Criterion::Floquet => write_records(&dir.join("evaluations.csv"), &d.floquet)?,
+        lib::Criterion::Damping => write_records(&dir.join("evaluations.csv"), &d.damping)?,
     }
-    write_atomic(&dir.join("boundary.csv"), text.as_bytes())?;
-    let (name, header) = match criterion {
-        Criterion::Paper => (
-            "runs.csv",
-            "dc_percent,friction,velocity_m_s,response,envelope_growth_per_cycle\n",
-        ),
-        Criterion::Floquet => (
-            "evaluations.csv",
-            "dc_percent,velocity_m_s,largest_multiplier_modulus,exponent_per_s,folded_frequency_hz,departure,orbit_residual,cycle_simulations\n",
-        ),
-        Criterion::Damping => (
-            "evaluations.csv",
-            "dc_percent,friction,velocity_m_s,multiplier_modulus,growth_rate_per_s,frequency_hz,damping_ratio\n",
-        ),
-    };
-    write_atomic(&dir.join(name), format!("{header}{details}").as_bytes())?;
-    let criterion_name = match criterion {
-        Criterion::Paper => "paper criterion",
-        Criterion::Damping => "damping criterion",
-        Criterion::Floquet => "Floquet criterion",
-    };
     let mut plot = Plot::new(
         &format!(
-            "{}: nonlinear flutter velocity vs DC ({criterion_name})",
-            s.model
+            "{}: nonlinear flutter velocity vs DC ({})",
+            s.model,
+            s.criterion.title()
         ),
         "duty cycle (%)",
         "flutter velocity (m/s)",
@@ -890,18 +442,6 @@ fn print_human(rows: &[Row], wall: f64) {
     println!("{} boundaries in {wall:.2} s", rows.len());
 }
 
-/// The settings of one boundary search, as `boundary` takes them from its flags and the model.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Search {
-    pub start_m_s: f64,
-    pub max_m_s: f64,
-    pub coarse_m_s: f64,
-    pub fine_m_s: f64,
-    pub tolerance_m_s: f64,
-    pub duration_s: f64,
-    pub time_step_s: f64,
-}
-
 /// The search range flags of `study` and `envelope`, over every variant's model.
 #[derive(clap::Args, Debug, Clone, Copy)]
 pub(crate) struct RangeFlags {
@@ -937,101 +477,4 @@ impl RangeFlags {
         }
         Ok(())
     }
-}
-
-impl Search {
-    /// `boundary`'s defaults for `model`: its analysis sweep and run, 5 / 1 m/s steps, 0.05 m/s.
-    pub(crate) fn of_model(model: &pneuflutter::model::Model) -> Self {
-        Self {
-            start_m_s: model.analysis.velocity_min_m_s,
-            max_m_s: model.analysis.velocity_max_m_s,
-            coarse_m_s: 5.0,
-            fine_m_s: 1.0,
-            tolerance_m_s: 0.05,
-            duration_s: model.analysis.duration_s,
-            time_step_s: model.analysis.time_step_s,
-        }
-    }
-}
-
-/// One duty cycle's boundary (percent) by `criterion` as a row, as `boundary` computes it (DC 0:
-/// the vented equilibrium); a failed search is a failed row with its reason.
-pub(crate) fn boundary_row(
-    sys: &AeroelasticSystem,
-    dc_percent: f64,
-    criterion: Criterion,
-    friction: bool,
-    s: &Search,
-) -> Row {
-    let simulation = SimulationOptions {
-        time_step_s: s.time_step_s,
-        duration_s: s.duration_s,
-        friction,
-        ..options_for_model(&sys.model)
-    };
-    let dc = dc_percent / 100.0;
-    let row: Result<Row> = if dc_percent == 0.0 {
-        if friction {
-            Err(anyhow::anyhow!(
-                "DC 0 with friction: the fin rests in stiction, whose linearization is not defined; allowed without friction"
-            ))
-        } else {
-            vented_boundary(
-                sys,
-                s.start_m_s,
-                s.max_m_s,
-                s.coarse_m_s,
-                s.tolerance_m_s,
-                &simulation,
-            )
-            .map(|b| Row::from(&b))
-            .map_err(anyhow::Error::from)
-        }
-    } else {
-        match criterion {
-            Criterion::Paper => paper_boundary(
-                sys,
-                dc,
-                &PaperProtocol {
-                    velocity_start_m_s: s.start_m_s,
-                    velocity_max_m_s: s.max_m_s,
-                    coarse_step_m_s: s.coarse_m_s,
-                    fine_step_m_s: s.fine_m_s,
-                    simulation,
-                },
-            )
-            .map(|b| Row::from(&b))
-            .map_err(anyhow::Error::from),
-            Criterion::Floquet => floquet_boundary(
-                sys,
-                dc,
-                &FloquetProtocol {
-                    velocity_start_m_s: s.start_m_s,
-                    velocity_max_m_s: s.max_m_s,
-                    coarse_step_m_s: s.coarse_m_s,
-                    tolerance_m_s: s.tolerance_m_s,
-                    simulation,
-                    floquet: FloquetOptions::default(),
-                },
-            )
-            .map(|b| Row::from(&b))
-            .map_err(anyhow::Error::from),
-            Criterion::Damping => damping_boundary(
-                sys,
-                dc,
-                &BisectionProtocol {
-                    velocity_start_m_s: s.start_m_s,
-                    velocity_max_m_s: s.max_m_s,
-                    coarse_step_m_s: s.coarse_m_s,
-                    tolerance_m_s: s.tolerance_m_s,
-                    simulation,
-                    damping: DampingOptions::default(),
-                },
-            )
-            .map(|b| Row::from(&b))
-            .map_err(anyhow::Error::from),
-        }
-    };
-    row.with_context(|| format!("boundary at DC {dc_percent} %"))
-        .unwrap_or_else(|e| failed_row(dc_percent, friction, &e, true))
 }

@@ -7,17 +7,17 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use pneuflutter::analysis::equivalent::{EquivalentPoint, Spring, equivalent_boundary};
+use pneuflutter::analysis::equivalent::{
+    EquivalentNames, EquivalentPoint, EquivalentReport as Summary, EquivalentRequest, Spring,
+    equivalent,
+};
 use pneuflutter::analysis::linear_flutter::{default_velocities, linear_flutter};
-use pneuflutter::boundary::PaperProtocol;
-use pneuflutter::boundary::sweep_duty_cycles;
+use pneuflutter::output::write_records;
 use pneuflutter::report::plot::Plot;
-use pneuflutter::report::{write_atomic, write_json};
-use pneuflutter::simulate::options_for_model;
+use pneuflutter::report::write_json;
 use pneuflutter::system::AeroelasticSystem;
-use serde::Serialize;
 
-use super::boundary::{Row, duty_cycles, paper_boundaries, progress};
+use super::boundary::progress;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -46,107 +46,48 @@ pub struct Args {
     pub out: Option<PathBuf>,
 }
 
-#[derive(Serialize)]
-struct Summary<'a> {
-    model: &'a str,
-    reference_velocity_m_s: f64,
-    boundary: &'a [EquivalentPoint],
-    nonlinear: Option<&'a [Row]>,
-    wall_time_s: f64,
-}
-
 pub fn run(a: Args) -> Result<()> {
     let model = super::load_model(&a.model)?;
-    if model.actuator.is_none() {
-        anyhow::bail!(
-            "{}: the model has no [actuator] table; equivalent needs the pneumatic actuator",
-            a.model.display()
-        );
-    }
-    let dcs = duty_cycles(a.dc.as_ref())?;
-    let u_ref = a.velocity.or(model.flight.velocity_m_s).ok_or_else(|| {
-        anyhow::anyhow!(
-            "{}: no reference velocity for the steady P/V: give --velocity or [flight] velocity_m_s",
-            a.model.display()
-        )
-    })?;
-    if !u_ref.is_finite() {
-        anyhow::bail!("--velocity {u_ref}: allowed is a finite supersonic velocity, m/s");
-    }
-    super::check_velocity("--velocity", u_ref, &model)?;
-    if let Some(u) = a.velocity_start {
-        super::check_velocity("--velocity-start", u, &model)?;
-    }
-    let sys = AeroelasticSystem::build(&model, Some(0.0))
-        .with_context(|| format!("{}: cannot build the aeroelastic system", a.model.display()))?;
-    let velocities = default_velocities(&sys);
-    let options = options_for_model(&model);
-    let n_bar = dcs.len() * if a.with_nonlinear { 2 } else { 1 };
-    let bar = progress(n_bar, a.json, "duty cycles");
-    bar.set_message("equivalent springs");
-    let clock = std::time::Instant::now();
-    let fractions: Vec<f64> = dcs.iter().map(|d| d / 100.0).collect();
-    let results = sweep_duty_cycles(
-        &fractions,
-        |dc| equivalent_boundary(&sys, dc, u_ref, options.clone(), &velocities),
-        |_| bar.inc(1),
+    let request = EquivalentRequest {
+        dc_percent: a.dc.clone(),
+        velocity_m_s: a.velocity,
+        with_nonlinear: a.with_nonlinear,
+        velocity_start_m_s: a.velocity_start,
+        names: EquivalentNames::FLAGS,
+    };
+    let n_dcs = a.dc.as_ref().map_or(21, Vec::len);
+    let bar = progress(
+        n_dcs * if a.with_nonlinear { 2 } else { 1 },
+        a.json,
+        "duty cycles",
     );
-    let mut points = Vec::new();
-    for (r, d) in results.into_iter().zip(&dcs) {
-        points.extend(r.with_context(|| format!("equivalent system at DC {d} %"))?);
-    }
-    let nonlinear = if a.with_nonlinear {
-        bar.set_message("nonlinear boundary");
-        let lowest_equivalent = points
-            .iter()
-            .filter_map(|p| p.flutter_velocity_m_s)
-            .fold(f64::INFINITY, f64::min);
-        let start = a
-            .velocity_start
-            .unwrap_or(if lowest_equivalent.is_finite() {
-                (0.9 * lowest_equivalent)
-                    .floor()
-                    .max(model.analysis.velocity_min_m_s)
-            } else {
-                model.analysis.velocity_min_m_s
-            });
-        let protocol = PaperProtocol {
-            velocity_start_m_s: start,
-            velocity_max_m_s: model.analysis.velocity_max_m_s,
-            coarse_step_m_s: 5.0,
-            fine_step_m_s: 1.0,
-            simulation: options.clone(),
-        };
-        let b = paper_boundaries(&sys, &dcs, &protocol, None, &bar)?;
-        Some(b.iter().map(Row::from).collect::<Vec<_>>())
-    } else {
-        None
-    };
+    bar.set_message("equivalent system");
+    let summary = equivalent(&model, &request, &|| bar.inc(1))?;
     bar.finish_and_clear();
-    let summary = Summary {
-        model: &model.name,
-        reference_velocity_m_s: u_ref,
-        boundary: &points,
-        nonlinear: nonlinear.as_deref(),
-        wall_time_s: clock.elapsed().as_secs_f64(),
-    };
     if let Some(dir) = &a.out {
-        write_outputs(dir, &sys, &summary, &velocities)?;
+        let sys = AeroelasticSystem::build(&model, Some(0.0)).with_context(|| {
+            format!("{}: cannot build the aeroelastic system", a.model.display())
+        })?;
+        write_outputs(dir, &sys, &summary, &default_velocities(&sys))?;
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         print_human(&summary);
     }
-    Ok(())
-}
-
-fn spring_name(s: Spring) -> &'static str {
-    match s {
-        Spring::Max => "max",
-        Spring::Mean => "mean",
-        Spring::Min => "min",
+    let failed = summary
+        .nonlinear
+        .iter()
+        .flatten()
+        .filter(|r| r.error.is_some())
+        .count();
+    if failed > 0 {
+        anyhow::bail!(
+            "{}: {failed} nonlinear boundaries failed; the table has the reason per row",
+            a.model.display()
+        );
     }
+    Ok(())
 }
 
 fn write_outputs(
@@ -156,24 +97,7 @@ fn write_outputs(
     velocities: &[f64],
 ) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.6}"));
-    let mut text = String::from(
-        "dc_percent,spring,stiffness_nm_per_rad,flutter_velocity_m_s,unstable_at_sweep_start_m_s,frequency_hz,p_over_v_sum_pa_m3,reference_velocity_m_s\n",
-    );
-    for p in s.boundary {
-        text.push_str(&format!(
-            "{},{},{:.6},{},{},{},{:.6e},{}\n",
-            p.dc_percent,
-            spring_name(p.spring),
-            p.stiffness_nm_per_rad,
-            opt(p.flutter_velocity_m_s),
-            opt(p.unstable_at_sweep_start_m_s),
-            opt(p.frequency_hz),
-            p.p_over_v_sum_pa_m3,
-            p.reference_velocity_m_s
-        ));
-    }
-    write_atomic(&dir.join("equivalent.csv"), text.as_bytes())?;
+    write_records(&dir.join("equivalent.csv"), &s.boundary)?;
 
     // Fig 6: flutter velocity vs DC, equivalent springs and (optionally) the nonlinear boundary.
     let mut plot = Plot::new(
@@ -191,9 +115,9 @@ fn write_outputs(
             .filter(|p| p.spring == spring)
             .filter_map(|p| p.flutter_velocity_m_s.map(|u| (p.dc_percent, u)))
             .collect();
-        plot = plot.line(&format!("equivalent, {} P/V", spring_name(spring)), pts);
+        plot = plot.line(&format!("equivalent, {} P/V", spring.name()), pts);
     }
-    if let Some(nl) = s.nonlinear {
+    if let Some(nl) = &s.nonlinear {
         let pts = nl
             .iter()
             .filter_map(|r| r.flutter_velocity_m_s.map(|u| (r.dc_percent, u)))
@@ -302,11 +226,11 @@ fn print_human(s: &Summary) {
         s.reference_velocity_m_s
     );
     println!("DC (%)  spring  K (N·m/rad)  flutter (m/s)  frequency (Hz)");
-    for p in s.boundary {
+    for p in &s.boundary {
         println!(
             "{:6.1}  {:6}  {:11.3}  {:>13}  {:>14}",
             p.dc_percent,
-            spring_name(p.spring),
+            p.spring.name(),
             p.stiffness_nm_per_rad,
             match (p.flutter_velocity_m_s, p.unstable_at_sweep_start_m_s) {
                 (Some(u), _) => format!("{u:.1}"),
@@ -316,7 +240,7 @@ fn print_human(s: &Summary) {
             p.frequency_hz.map_or("-".into(), |f| format!("{f:.1}"))
         );
     }
-    if let Some(nl) = s.nonlinear {
+    if let Some(nl) = &s.nonlinear {
         println!("nonlinear boundary (paper criterion, no friction):");
         for r in nl {
             let u = r

@@ -4,8 +4,7 @@
 use anyhow::Result;
 use clap::{Arg, CommandFactory, FromArgMatches, Parser, Subcommand};
 use pneuflutter::limits::{
-    MACH_REASON, MAX_MACH, MAX_PITCH_STIFFNESS, MAX_SWEEP_STEPS, MAX_VELOCITY_POINTS,
-    PITCH_STIFFNESS_REASON, SWEEP_STEPS_REASON, VELOCITY_POINTS_REASON, num,
+    MAX_PITCH_STIFFNESS, MAX_VELOCITY_POINTS, PITCH_STIFFNESS_REASON, VELOCITY_POINTS_REASON, num,
 };
 
 mod atmosphere;
@@ -166,96 +165,23 @@ fn pitch_stiffness(s: &str) -> Result<f64, String> {
     }
 }
 
-/// The run length of a time simulation, checked before anything is allocated: finite and
-/// positive, at most [`pneuflutter::limits::MAX_TIME_STEPS`] steps.
-pub(crate) fn check_run_length(duration_s: f64, time_step_s: f64) -> Result<usize> {
-    pneuflutter::limits::time_steps(duration_s, time_step_s, ("--duration", "--dt"))
-        .map_err(anyhow::Error::msg)
-}
-
-/// A velocity flag at the model's altitude: finite, > 0 and at most Mach [`MAX_MACH`].
+/// A velocity flag at the model's altitude ([`pneuflutter::analysis::checks::velocity`]).
 pub(crate) fn check_velocity(flag: &str, v: f64, model: &pneuflutter::model::Model) -> Result<()> {
-    let limit = (MAX_MACH * model.flight.atmosphere.speed_of_sound_m_s).floor();
-    if !(v.is_finite() && v > 0.0 && v <= limit) {
-        anyhow::bail!(
-            "{flag} {}: allowed is a velocity > 0 and ≤ {} m/s (Mach {MAX_MACH} at the model's altitude: {MACH_REASON})",
-            num(v),
-            num(limit)
-        );
-    }
-    Ok(())
+    pneuflutter::analysis::checks::velocity(flag, v, model).map_err(anyhow::Error::msg)
 }
 
-/// The velocity range, the coarse and fine steps and the bisection tolerance of a boundary
-/// search: the velocities checked by [`check_velocity`], the range increasing, the steps
-/// finite and positive, the fine no longer than the coarse, at most [`MAX_SWEEP_STEPS`] steps
-/// of either kind, and the tolerance at least [`MIN_TOLERANCE_FRACTION`] of the coarse step.
+/// The velocity range, steps and tolerance of a boundary search, by its flags
+/// ([`pneuflutter::analysis::checks::sweep`]).
 pub(crate) fn check_sweep(
-    (start, max): (f64, f64),
-    (coarse, fine, tolerance): (f64, f64, f64),
+    range: (f64, f64),
+    steps: (f64, f64, f64),
     model: &pneuflutter::model::Model,
 ) -> Result<()> {
-    check_velocity("--velocity-start", start, model)?;
-    check_velocity("--velocity-max", max, model)?;
-    if max <= start {
-        anyhow::bail!(
-            "--velocity-max {}: allowed is a velocity above the start {} m/s",
-            num(max),
-            num(start)
-        );
-    }
-    for (what, step) in [("coarse", coarse), ("fine", fine)] {
-        if !(step.is_finite() && step > 0.0) {
-            anyhow::bail!(
-                "--steps: the {what} step {}: allowed is a finite step > 0 m/s",
-                num(step)
-            );
-        }
-    }
-    if fine > coarse {
-        anyhow::bail!(
-            "--steps {},{}: allowed is a fine step no longer than the coarse one",
-            num(coarse),
-            num(fine)
-        );
-    }
-    if !(tolerance.is_finite() && tolerance >= MIN_TOLERANCE_FRACTION * coarse) {
-        anyhow::bail!(
-            "--tolerance {}: allowed is a tolerance ≥ {} m/s ({} of the coarse step {} m/s): every bisection halving is a full run, and a tolerance below the velocity's floating-point resolution never ends",
-            num(tolerance),
-            num(MIN_TOLERANCE_FRACTION * coarse),
-            num(MIN_TOLERANCE_FRACTION),
-            num(coarse)
-        );
-    }
-    let (n_coarse, n_fine) = ((max - start) / coarse, coarse / fine);
-    if n_coarse > MAX_SWEEP_STEPS || n_fine > MAX_SWEEP_STEPS {
-        anyhow::bail!(
-            "--steps {},{}: {} coarse steps over {}-{} m/s and {} fine steps per coarse step; the limit is {} of each ({SWEEP_STEPS_REASON})",
-            num(coarse),
-            num(fine),
-            num(n_coarse.ceil()),
-            num(start),
-            num(max),
-            num(n_fine.ceil()),
-            num(MAX_SWEEP_STEPS)
-        );
-    }
-    Ok(())
-}
-
-/// Smallest bisection tolerance of a boundary search relative to its coarse step (20 halvings).
-const MIN_TOLERANCE_FRACTION: f64 = 1e-6;
-
-/// A list of duty cycles given twice is refused: each would be computed again.
-pub(crate) fn check_distinct_duty_cycles(dcs: &[f64]) -> Result<()> {
-    for (i, d) in dcs.iter().enumerate() {
-        if dcs[..i].contains(d) {
-            anyhow::bail!(
-                "--dc {}: the duty cycle is given twice; allowed is a list of distinct duty cycles",
-                num(*d)
-            );
-        }
-    }
-    Ok(())
+    pneuflutter::analysis::checks::sweep(
+        range,
+        steps,
+        model,
+        &pneuflutter::analysis::checks::SearchNames::FLAGS,
+    )
+    .map_err(anyhow::Error::msg)
 }

@@ -121,6 +121,66 @@ impl Table {
     }
 }
 
+/// The CSV text of `records` (a header from the field names, then one line per record; numbers
+/// in their shortest exact form, text quoted as needed, `None` as an empty field), refusing a
+/// non-finite number with its column and row. With no records, the header of `T::default()`.
+pub fn records_csv<T: serde::Serialize + Default>(
+    path: &Path,
+    records: &[T],
+) -> Result<Vec<u8>, OutputError> {
+    let csv_err = |e: csv::Error| OutputError::Io {
+        path: path.to_owned(),
+        source: e.into(),
+    };
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let empty = [T::default()];
+    let (rows, skip) = if records.is_empty() {
+        (&empty[..], true)
+    } else {
+        (records, false)
+    };
+    for r in rows {
+        w.serialize(r).map_err(csv_err)?;
+    }
+    let mut bytes = w.into_inner().map_err(|e| OutputError::Io {
+        path: path.to_owned(),
+        source: e.into_error(),
+    })?;
+    let mut reader = csv::Reader::from_reader(bytes.as_slice());
+    let columns: Vec<String> = reader
+        .headers()
+        .map_err(csv_err)?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    for (row, record) in reader.records().enumerate() {
+        let record = record.map_err(csv_err)?;
+        if let Some(c) = record
+            .iter()
+            .position(|f| matches!(f, "NaN" | "inf" | "-inf"))
+        {
+            return Err(OutputError::NonFinite {
+                path: path.to_owned(),
+                column: columns[c].clone(),
+                row,
+            });
+        }
+    }
+    if skip {
+        let header_end = bytes.iter().position(|&b| b == b'\n').map_or(0, |i| i + 1);
+        bytes.truncate(header_end);
+    }
+    Ok(bytes)
+}
+
+/// Write `records` as CSV ([`records_csv`]), atomically.
+pub fn write_records<T: serde::Serialize + Default>(
+    path: &Path,
+    records: &[T],
+) -> Result<(), OutputError> {
+    write_atomic(path, &records_csv(path, records)?)
+}
+
 /// Write a matrix as CSV (no header; row-major, as a user would read it into MATLAB).
 pub fn write_matrix_csv(path: &Path, m: &Mat<f64>) -> Result<(), OutputError> {
     let mut s = String::new();

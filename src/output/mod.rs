@@ -5,4 +5,4 @@
 pub mod files;
 pub mod manifest;
 
-pub use files::{OutputError, Table, write_atomic, write_json};
+pub use files::{OutputError, Table, records_csv, write_atomic, write_json, write_records};

@@ -1,0 +1,144 @@
+//! The checks of a request's flight velocities and boundary-search range against a model,
+//! made before anything is allocated; each message names the option (a command-line flag or
+//! a keyword argument), what is wrong and what is allowed.
+
+use crate::limits::{MACH_REASON, MAX_MACH, MAX_SWEEP_STEPS, SWEEP_STEPS_REASON, num};
+use crate::model::Model;
+
+/// Smallest bisection tolerance of a boundary search relative to its coarse step (20 halvings).
+pub const MIN_TOLERANCE_FRACTION: f64 = 1e-6;
+
+/// A flight velocity at the model's altitude: finite, > 0 and at most Mach [`MAX_MACH`].
+pub fn velocity(name: &str, v: f64, model: &Model) -> Result<(), String> {
+    let limit = (MAX_MACH * model.flight.atmosphere.speed_of_sound_m_s).floor();
+    if !(v.is_finite() && v > 0.0 && v <= limit) {
+        return Err(format!(
+            "{name} {}: allowed is a velocity > 0 and ≤ {} m/s (Mach {MAX_MACH} at the model's altitude: {MACH_REASON})",
+            num(v),
+            num(limit)
+        ));
+    }
+    Ok(())
+}
+
+/// How the caller names a boundary search's options in messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SearchNames {
+    pub velocity_start: &'static str,
+    pub velocity_max: &'static str,
+    pub steps: &'static str,
+    pub tolerance: &'static str,
+    pub duration: &'static str,
+    pub dt: &'static str,
+}
+
+impl SearchNames {
+    /// The command line's flags.
+    pub const FLAGS: Self = Self {
+        velocity_start: "--velocity-start",
+        velocity_max: "--velocity-max",
+        steps: "--steps",
+        tolerance: "--tolerance",
+        duration: "--duration",
+        dt: "--dt",
+    };
+    /// Keyword arguments (the Python package).
+    pub const KEYWORDS: Self = Self {
+        velocity_start: "velocity_start",
+        velocity_max: "velocity_max",
+        steps: "steps",
+        tolerance: "tolerance",
+        duration: "duration",
+        dt: "dt",
+    };
+}
+
+/// The velocity range, the coarse and fine steps and the bisection tolerance of a boundary
+/// search: the velocities checked by [`velocity`], the range increasing, the steps finite and
+/// positive, the fine no longer than the coarse, at most [`MAX_SWEEP_STEPS`] steps of either
+/// kind, and the tolerance at least [`MIN_TOLERANCE_FRACTION`] of the coarse step.
+pub fn sweep(
+    (start, max): (f64, f64),
+    (coarse, fine, tolerance): (f64, f64, f64),
+    model: &Model,
+    n: &SearchNames,
+) -> Result<(), String> {
+    velocity(n.velocity_start, start, model)?;
+    velocity(n.velocity_max, max, model)?;
+    if max <= start {
+        return Err(format!(
+            "{} {}: allowed is a velocity above the start {} m/s",
+            n.velocity_max,
+            num(max),
+            num(start)
+        ));
+    }
+    for (what, step) in [("coarse", coarse), ("fine", fine)] {
+        if !(step.is_finite() && step > 0.0) {
+            return Err(format!(
+                "{}: the {what} step {}: allowed is a finite step > 0 m/s",
+                n.steps,
+                num(step)
+            ));
+        }
+    }
+    if fine > coarse {
+        return Err(format!(
+            "{} {},{}: allowed is a fine step no longer than the coarse one",
+            n.steps,
+            num(coarse),
+            num(fine)
+        ));
+    }
+    if !(tolerance.is_finite() && tolerance >= MIN_TOLERANCE_FRACTION * coarse) {
+        return Err(format!(
+            "{} {}: allowed is a tolerance ≥ {} m/s ({} of the coarse step {} m/s): every bisection halving is a full run, and a tolerance below the velocity's floating-point resolution never ends",
+            n.tolerance,
+            num(tolerance),
+            num(MIN_TOLERANCE_FRACTION * coarse),
+            num(MIN_TOLERANCE_FRACTION),
+            num(coarse)
+        ));
+    }
+    let (n_coarse, n_fine) = ((max - start) / coarse, coarse / fine);
+    if n_coarse > MAX_SWEEP_STEPS || n_fine > MAX_SWEEP_STEPS {
+        return Err(format!(
+            "{} {},{}: {} coarse steps over {}-{} m/s and {} fine steps per coarse step; the limit is {} of each ({SWEEP_STEPS_REASON})",
+            n.steps,
+            num(coarse),
+            num(fine),
+            num(n_coarse.ceil()),
+            num(start),
+            num(max),
+            num(n_fine.ceil()),
+            num(MAX_SWEEP_STEPS)
+        ));
+    }
+    Ok(())
+}
+
+/// Duty cycles, percent: a non-empty list of distinct values from −100 to 100 (negative:
+/// cylinder 2), checked before any run.
+pub fn duty_cycles(dcs: &[f64], name: &str) -> Result<(), String> {
+    if dcs.is_empty() {
+        return Err(format!(
+            "{name}: allowed is a comma-separated list of duty cycles, percent"
+        ));
+    }
+    for (i, d) in dcs.iter().enumerate() {
+        if dcs[..i].contains(d) {
+            return Err(format!(
+                "{name} {}: the duty cycle is given twice; allowed is a list of distinct duty cycles",
+                num(*d)
+            ));
+        }
+    }
+    for &d in dcs {
+        if !(d.is_finite() && (-100.0..=100.0).contains(&d)) {
+            return Err(format!(
+                "{name} {d}: allowed is a duty cycle 0-100 % (negative, down to -100, drives cylinder 2)"
+            ));
+        }
+    }
+    Ok(())
+}
