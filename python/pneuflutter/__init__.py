@@ -16,8 +16,8 @@ import json as _json
 from . import _core
 from ._core import ModelError, __version__
 
-__all__ = ["Model", "FlutterResult", "ModesResult", "SimulationResult", "ModelError",
-           "__version__"]
+__all__ = ["Model", "FlutterResult", "ModesResult", "SimulationResult", "BoundaryResult",
+           "EquivalentResult", "ModelError", "__version__"]
 
 
 class FlutterResult:
@@ -133,6 +133,74 @@ class SimulationResult:
     __str__ = __repr__
 
 
+class BoundaryResult:
+    """The nonlinear flutter boundary over duty cycles: the ``boundary --json`` object with
+    typed shortcuts (``wall_time_s`` is this run's)."""
+
+    def __init__(self, text):
+        self._dict = _json.loads(text)
+
+    def to_dict(self):
+        """The command line's ``--json`` object (a fresh copy)."""
+        return _json.loads(_json.dumps(self._dict))
+
+    @property
+    def criterion(self):
+        return self._dict["criterion"]
+
+    @property
+    def rows(self):
+        """One dict per (friction case, duty cycle), as ``boundary.csv``."""
+        return [dict(r) for r in self._dict["boundary"]]
+
+    def curve(self, friction=False):
+        """``(dc_percent, flutter_velocity_m_s)`` of one friction case, the rows with a
+        boundary only (Fig 5's points)."""
+        return [(r["dc_percent"], r["flutter_velocity_m_s"]) for r in self._dict["boundary"]
+                if r["friction"] == friction and r["flutter_velocity_m_s"] is not None]
+
+    @property
+    def unresolved(self):
+        """Rows without an answer: a failed search, or unstable from the first velocity."""
+        return [dict(r) for r in self._dict["boundary"]
+                if r["error"] is not None or r["at_sweep_start"]]
+
+    def __repr__(self):
+        return (f"BoundaryResult({self._dict['model']!r}, {self.criterion}: "
+                f"{len(self._dict['boundary'])} rows)")
+
+    __str__ = __repr__
+
+
+class EquivalentResult:
+    """The equivalent linear system of Eq 17: the ``equivalent --json`` object."""
+
+    def __init__(self, text):
+        self._dict = _json.loads(text)
+
+    def to_dict(self):
+        """The command line's ``--json`` object (a fresh copy)."""
+        return _json.loads(_json.dumps(self._dict))
+
+    def springs(self, spring="max"):
+        """``(dc_percent, stiffness_nm_per_rad, flutter_velocity_m_s)`` of one spring (max,
+        mean or min P/V)."""
+        return [(p["dc_percent"], p["stiffness_nm_per_rad"], p["flutter_velocity_m_s"])
+                for p in self._dict["boundary"] if p["spring"] == spring]
+
+    @property
+    def nonlinear(self):
+        """The nonlinear boundary rows (``with_nonlinear=True``), else None."""
+        n = self._dict["nonlinear"]
+        return None if n is None else [dict(r) for r in n]
+
+    def __repr__(self):
+        return (f"EquivalentResult({self._dict['model']!r}: "
+                f"{len(self._dict['boundary'])} springs)")
+
+    __str__ = __repr__
+
+
 class Model:
     """A validated pneuflutter model (a TOML model file)."""
 
@@ -177,6 +245,41 @@ class Model:
         released while it runs."""
         return FlutterResult(self._core.flutter_json(
             method, pitch_stiffness, velocity_min, velocity_max, velocity_points))
+
+    def boundary(self, dc=None, criterion="paper", friction=False, velocity_start=None,
+                 velocity_max=None, steps=None, tolerance=None, duration=None, dt=None):
+        """The nonlinear flutter boundary over duty cycles (as ``pneuflutter boundary``; DC in
+        percent, default 5-100; ``criterion`` "paper", "damping" or "floquet"; ``friction``
+        False, True or "both"); duty cycles in parallel, the GIL released while it runs."""
+        cases = {False: "off", True: "on", "both": "both"}
+        if not isinstance(friction, (bool, str)) or friction not in cases:
+            raise ModelError(f"friction {friction!r}: allowed are False, True and \"both\"")
+        if dc is not None:
+            dc = [float(d) for d in ([dc] if isinstance(dc, (int, float)) else dc)]
+        if steps is not None:
+            steps = tuple(float(s) for s in steps)
+        return BoundaryResult(self._core.boundary_json(
+            dc, criterion, cases[friction], velocity_start, velocity_max, steps, tolerance,
+            duration, dt))
+
+    def equivalent(self, dc=None, velocity=None, with_nonlinear=False, velocity_start=None):
+        """The equivalent linear system of Eq 17 (as ``pneuflutter equivalent``; DC in
+        percent, default 0-100); the GIL is released while it runs."""
+        if dc is not None:
+            dc = [float(d) for d in ([dc] if isinstance(dc, (int, float)) else dc)]
+        return EquivalentResult(self._core.equivalent_json(
+            dc, velocity, with_nonlinear, velocity_start))
+
+    def export(self, out, velocity, format="csv", dt=None, pitch_stiffness=None,
+               table_velocities=None):
+        """Write the model's matrices at one flight point to the directory ``out`` (as
+        ``pneuflutter export``: ``format`` "csv" — CSV and .npy per matrix, index.json,
+        modal_model.toml and Q.qtab —, "op4" or "bdf"); returns ``{"format", "out", "files",
+        "message"}``, the files relative to ``out``."""
+        if table_velocities is not None:
+            table_velocities = [float(u) for u in table_velocities]
+        return _json.loads(self._core.export_json(
+            str(out), float(velocity), format, dt, pitch_stiffness, table_velocities))
 
     def __repr__(self):
         return f"Model({self.name!r}, {str(self.file)!r})"

@@ -195,6 +195,117 @@ impl Model {
             serde_json::to_string(&report).map_err(|e| ModelError::new_err(e.to_string()))
         })
     }
+
+    /// The nonlinear flutter boundary over duty cycles (the `boundary --json` object, as JSON
+    /// text): `criterion` "paper", "damping" or "floquet"; `friction` "off", "on" or "both".
+    #[pyo3(signature = (dc = None, criterion = "paper", friction = "off", velocity_start = None, velocity_max = None, steps = None, tolerance = None, duration = None, dt = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn boundary_json(
+        &self,
+        py: Python<'_>,
+        dc: Option<Vec<f64>>,
+        criterion: &str,
+        friction: &str,
+        velocity_start: Option<f64>,
+        velocity_max: Option<f64>,
+        steps: Option<(f64, f64)>,
+        tolerance: Option<f64>,
+        duration: Option<f64>,
+        dt: Option<f64>,
+    ) -> PyResult<String> {
+        use pneuflutter::analysis::boundary::{
+            BoundaryNames, BoundaryRequest, Criterion, FrictionCases, boundary,
+        };
+        let criterion = Criterion::from_name(criterion).ok_or_else(|| {
+            ModelError::new_err(format!(
+                "criterion {criterion:?}: allowed are \"paper\", \"damping\" and \"floquet\""
+            ))
+        })?;
+        let friction = match friction {
+            "off" => FrictionCases::Off,
+            "on" => FrictionCases::On,
+            "both" => FrictionCases::Both,
+            other => {
+                return Err(ModelError::new_err(format!(
+                    "friction {other:?}: allowed are \"off\", \"on\" and \"both\""
+                )));
+            }
+        };
+        let request = BoundaryRequest {
+            dc_percent: dc,
+            criterion,
+            friction,
+            velocity_start_m_s: velocity_start,
+            velocity_max_m_s: velocity_max,
+            steps_m_s: steps,
+            tolerance_m_s: tolerance,
+            duration_s: duration,
+            time_step_s: dt,
+            names: BoundaryNames::KEYWORDS,
+        };
+        py.detach(|| {
+            let report = boundary(&self.model, &request).map_err(|e| refuse(&e))?;
+            serde_json::to_string(&report).map_err(|e| ModelError::new_err(e.to_string()))
+        })
+    }
+
+    /// The model's matrices at one flight point written to `out` (as `pneuflutter export`):
+    /// `format` "csv", "op4" or "bdf"; returns what was written, as JSON text.
+    #[pyo3(signature = (out, velocity, format = "csv", dt = None, pitch_stiffness = None, table_velocities = None))]
+    fn export_json(
+        &self,
+        py: Python<'_>,
+        out: PathBuf,
+        velocity: f64,
+        format: &str,
+        dt: Option<f64>,
+        pitch_stiffness: Option<f64>,
+        table_velocities: Option<Vec<f64>>,
+    ) -> PyResult<String> {
+        use pneuflutter::report::exporter::{ExportFormat, ExportNames, ExportRequest, export};
+        let format = ExportFormat::from_name(format).ok_or_else(|| {
+            ModelError::new_err(format!(
+                "format {format:?}: allowed are \"csv\", \"op4\" and \"bdf\""
+            ))
+        })?;
+        let request = ExportRequest {
+            velocity_m_s: velocity,
+            out,
+            format,
+            time_step_s: dt,
+            pitch_stiffness_nm_per_rad: pitch_stiffness,
+            table_velocities_m_s: table_velocities,
+            names: ExportNames::KEYWORDS,
+        };
+        py.detach(|| {
+            let summary = export(&self.model, &request).map_err(|e| refuse(&e))?;
+            serde_json::to_string(&summary).map_err(|e| ModelError::new_err(e.to_string()))
+        })
+    }
+
+    /// The equivalent linear system of Eq 17 (the `equivalent --json` object, as JSON text).
+    #[pyo3(signature = (dc = None, velocity = None, with_nonlinear = false, velocity_start = None))]
+    fn equivalent_json(
+        &self,
+        py: Python<'_>,
+        dc: Option<Vec<f64>>,
+        velocity: Option<f64>,
+        with_nonlinear: bool,
+        velocity_start: Option<f64>,
+    ) -> PyResult<String> {
+        use pneuflutter::analysis::equivalent::{EquivalentNames, EquivalentRequest, equivalent};
+        let request = EquivalentRequest {
+            dc_percent: dc,
+            velocity_m_s: velocity,
+            with_nonlinear,
+            velocity_start_m_s: velocity_start,
+            names: EquivalentNames::KEYWORDS,
+        };
+        py.detach(|| {
+            let report = equivalent(&self.model, &request, &|| {}).map_err(|e| refuse(&e))?;
+            serde_json::to_string(&report).map_err(|e| ModelError::new_err(e.to_string()))
+        })
+    }
 }
 
 #[pymodule]

@@ -165,11 +165,6 @@ fn pitch_stiffness(s: &str) -> Result<f64, String> {
     }
 }
 
-/// A velocity flag at the model's altitude ([`pneuflutter::analysis::checks::velocity`]).
-pub(crate) fn check_velocity(flag: &str, v: f64, model: &pneuflutter::model::Model) -> Result<()> {
-    pneuflutter::analysis::checks::velocity(flag, v, model).map_err(anyhow::Error::msg)
-}
-
 /// The velocity range, steps and tolerance of a boundary search, by its flags
 /// ([`pneuflutter::analysis::checks::sweep`]).
 pub(crate) fn check_sweep(

@@ -1,6 +1,7 @@
 //! Output: JSON summaries, CSV tables, `.npy` arrays and plots, all written atomically.
 
 pub mod export;
+pub mod exporter;
 pub mod flutter_output;
 pub mod heatmap;
 pub mod plot;
