@@ -415,3 +415,69 @@ fn the_vented_missile_flutters_as_its_free_pitch_linear_system() {
         "DC 0 {u0} m/s, free-pitch linear {ul} m/s"
     );
 }
+
+/// Fig 11's mechanism (docs/calibration.md, "The full missile"): with f_p raised from 25 to
+/// 28 Hz, the body-bending frequency, the saw tooth falls as 1/f_p (each half-cycle fills the
+/// cylinder for 1/(2 f_p)), and the reference body's bending barely changes it: the canard's
+/// loads bend the 97 kg half body by about 4e-5 rad at the hinge. Reference: the same missile
+/// with a rigid body (EI × 1000, bending at 880 Hz), whose saw tooth is the actuator's and the
+/// fin's alone. At both frequencies the flexible body's pneumatic component (1300 m/s, DC 50 %)
+/// is within 1 % of the rigid body's, and amplitude × f_p is the same within 1 %.
+#[test]
+fn the_body_bending_barely_changes_the_saw_tooth() {
+    let text = std::fs::read_to_string(example("full_missile.toml")).unwrap();
+    let set = |text: &str, key: &str, value: &str| -> String {
+        let line = text
+            .lines()
+            .find(|l| l.starts_with(&format!("{key} =")))
+            .unwrap_or_else(|| panic!("full_missile.toml sets {key}"));
+        text.replacen(line, &format!("{key} = {value}"), 1)
+    };
+    let ripple = |tag: &str, rigid: bool, pwm_hz: f64| -> f64 {
+        let mut t = set(&text, "pwm_frequency_hz", &pwm_hz.to_string());
+        if rigid {
+            t = set(&t, "bending_stiffness_n_m2", "[6.1e8, 6.1e8, 6.1e8]");
+        }
+        let dir = scratch(tag);
+        std::fs::create_dir_all(&dir).unwrap();
+        let model = dir.join("model.toml");
+        std::fs::write(&model, t).unwrap();
+        let out = dir.join("out");
+        succeed(&[
+            "simulate",
+            model.to_str().unwrap(),
+            "--velocity",
+            "1300",
+            "--dc",
+            "50",
+            "--no-friction",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let o: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("oscillations.json")).unwrap())
+                .unwrap();
+        let pn = o
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["name"] == "pneumatic")
+            .unwrap_or_else(|| panic!("{tag}: a pneumatic component: {o}"));
+        assert!((pn["frequency_hz"].as_f64().unwrap() - pwm_hz).abs() < 0.05);
+        pn["amplitude_deg"].as_f64().unwrap()
+    };
+    let mut per_fp = Vec::new();
+    for pwm_hz in [25.0, 28.0] {
+        let flexible = ripple(&format!("missile_ripple_{pwm_hz}"), false, pwm_hz);
+        let rigid = ripple(&format!("missile_ripple_rigid_{pwm_hz}"), true, pwm_hz);
+        assert!(
+            (flexible / rigid - 1.0).abs() < 0.01,
+            "f_p {pwm_hz} Hz: flexible {flexible}°, rigid body {rigid}°"
+        );
+        per_fp.push(rigid * pwm_hz);
+    }
+    assert!(
+        (per_fp[1] / per_fp[0] - 1.0).abs() < 0.01,
+        "amplitude × f_p: {per_fp:?} °/s"
+    );
+}

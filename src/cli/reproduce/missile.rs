@@ -241,14 +241,14 @@ pub(super) fn figs10_11(ctx: &Ctx) -> Result<Vec<Figure>> {
         "slight increase",
         rp.map_or("not measured".into(), |r| format!("×{r:.2} against f_p = 25 Hz")),
         Verdict::of(rp.is_some_and(|r| r > 1.0 && r <= 1.5)),
-        "in our model the body bending is barely excited by the saw tooth (its fin-root angle is the relative rotation); docs/calibration.md, \"The full missile\", has the f_p scan",
+        "the saw tooth falls as 1/f_p (×0.895 with a rigid body), the canard's loads barely bend the body and the tail keeps its bending above 28 Hz in flight; no plausible body closes the gap (docs/calibration.md, \"The full missile\", has the f_p scan and the probes)",
     ));
     fig11.statements.push(Statement::new(
         "A larger increase is observed in the 200 Hz fin-pitch oscillations",
         "larger increase",
         rf.map_or("not measured".into(), |r| format!("×{r:.2} against f_p = 25 Hz")),
         Verdict::of(matches!((rp, rf), (Some(p), Some(f)) if f > 1.0 && f > p)),
-        "the 200 Hz component is the PWM harmonic nearest the fin-pitch resonance: moving f_p moves the harmonic off it, whatever the body does (docs/calibration.md, \"The full missile\")",
+        "the 200 Hz component is the PWM harmonic nearest the fin-pitch resonance (at 1300 m/s near 7 × 25 Hz): moving f_p moves the harmonic off it, with a rigid body as with ours (docs/calibration.md, \"The full missile\")",
     ));
     let change = match (u25, c28.boundary.flutter_velocity_m_s) {
         (Some(a), Some(b)) => Some(b / a - 1.0),
