@@ -46,27 +46,52 @@ def _flutter_task(text, path, values, options):
     return row
 
 
+def _boundary_task(text, path, values, options):
+    m = Model.from_toml(text, path).with_values(values)
+    r = m.boundary(**options)
+    rows = []
+    for b in r.rows:
+        row = dict(values)
+        row.update(b)
+        rows.append(row)
+    return rows
+
+
+_JOBS = {"flutter": _flutter_task, "boundary": _boundary_task}
+
+
 def _run(args):
-    return _flutter_task(*args)
+    job, *rest = args
+    return _JOBS[job](*rest)
 
 
 def sweep(model, vary, job="flutter", client=None, **options):
-    """Run ``job`` at every point of ``vary`` and return one row (a dict) per point.
+    """Run ``job`` at every point of ``vary`` and return the rows (dicts) in the points' order.
 
     ``model``: a model file path. ``vary``: ``{"flight.altitude_m": [0, 4000, 8000], ...}``.
-    ``job``: ``"flutter"`` (options as :meth:`pneuflutter.Model.flutter`); each row holds the
-    point's values, ``velocity_m_s``, ``frequency_hz`` and ``mode`` of the first crossing (None
-    if none) and the full ``flutter`` object. ``client``: a ``dask.distributed.Client``, or
-    None to run locally.
+    ``job``:
+
+    - ``"flutter"`` (options as :meth:`pneuflutter.Model.flutter`): one row per point with the
+      point's values, ``velocity_m_s``, ``frequency_hz`` and ``mode`` of the first crossing
+      (None if none) and the full ``flutter`` object;
+    - ``"boundary"`` (options as :meth:`pneuflutter.Model.boundary`: ``dc``, ``criterion``,
+      ``friction``, ...): one row per point and duty cycle (and friction case), the point's
+      values followed by the ``boundary.csv`` row — an envelope when ``vary`` holds
+      ``flight.altitude_m``.
+
+    ``client``: a ``dask.distributed.Client``, or None to run locally.
     """
-    if job != "flutter":
-        raise ValueError(f"job {job!r}: allowed is \"flutter\"")
+    if job not in _JOBS:
+        raise ValueError(f"job {job!r}: allowed are \"flutter\" and \"boundary\"")
     path = Path(model)
     text = path.read_text()
     Model.from_toml(text, str(path))  # refuse a bad model here, before any task is sent
     pts = points(vary)
-    args = [(text, str(path), p, options) for p in pts]
+    args = [(job, text, str(path), p, options) for p in pts]
     if client is None:
-        return [_flutter_task(*a) for a in args]
-    futures = client.map(_run, args, pure=False)
-    return client.gather(futures)
+        out = [_run(a) for a in args]
+    else:
+        out = client.gather(client.map(_run, args, pure=False))
+    if job == "boundary":
+        return [row for rows in out for row in rows]
+    return out

@@ -23,25 +23,22 @@ def _without_wall_time(d):
 ])
 def test_boundary_equals_the_cli_json(examples, criterion, friction, flags):
     path = examples / "clamped_fin.toml"
-    r = pneuflutter.Model.load(path).boundary(dc=[0, 40], criterion=criterion,
+    # DC 0 with friction is refused (stiction has no linearization): pulsed DCs only there.
+    dcs = [20, 40] if friction == "both" else [0, 40]
+    r = pneuflutter.Model.load(path).boundary(dc=dcs, criterion=criterion,
                                               friction=friction, velocity_start=520)
-    cli = cli_json("boundary", path, "--dc", "0,40", "--criterion", criterion,
+    cli = cli_json("boundary", path, "--dc", ",".join(map(str, dcs)), "--criterion", criterion,
                    "--velocity-start", 520, *flags)
     assert _without_wall_time(r.to_dict()) == _without_wall_time(cli)
     json.dumps(r.to_dict())
     assert r.criterion == criterion
     assert not r.unresolved
-    # Fig 5's points: DC 0 is the vented equilibrium, DC 40 a pulsed boundary above it.
-    (dc0, u0), (dc40, u40) = r.curve(friction=False)
-    assert (dc0, dc40) == (0.0, 40.0) and 520 < u40 < u0
-
-
-def test_boundary_friction_rows_follow_the_frictionless_ones(examples):
-    r = pneuflutter.Model.load(examples / "clamped_fin.toml").boundary(
-        dc=40, friction="both", velocity_start=520)
-    assert [(row["dc_percent"], row["friction"]) for row in r.rows] == [(40, False), (40, True)]
-    # The paper: friction raises the boundary (docs/calibration.md, Fig 5).
-    assert r.curve(friction=True)[0][1] > r.curve(friction=False)[0][1]
+    (d_a, u_a), (d_b, u_b) = r.curve(friction=False)
+    assert (d_a, d_b) == (dcs[0], 40.0) and 520 < u_b < u_a
+    if friction == "both":
+        # The paper: friction raises the boundary (docs/calibration.md, Fig 5).
+        assert all(f > u for (_, f), (_, u) in zip(r.curve(friction=True),
+                                                   r.curve(friction=False)))
 
 
 def test_boundary_refusals_name_the_keyword(examples):

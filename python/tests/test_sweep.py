@@ -57,3 +57,32 @@ def test_a_bad_model_is_refused_before_any_task(tmp_path):
     bad.write_text("name = 1\n")
     with pytest.raises(pneuflutter.ModelError):
         sweep(bad, {"flight.altitude_m": [0.0]})
+
+
+def test_boundary_sweep_is_an_envelope_equal_to_the_cli(examples, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    path = examples / "clamped_fin.toml"
+    vary = {"flight.altitude_m": [8000.0, 9000.0]}
+    options = dict(dc=[20, 40], criterion="floquet", velocity_start=500.0)
+    serial = sweep(path, vary, job="boundary", **options)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        parallel = sweep(path, vary, job="boundary", client=client, **options)
+    assert parallel == serial
+    assert [(r["flight.altitude_m"], r["dc_percent"]) for r in serial] == [
+        (8000.0, 20), (8000.0, 40), (9000.0, 20), (9000.0, 40)]
+    text = path.read_text()
+    for h in vary["flight.altitude_m"]:
+        edited = tmp_path / f"h{h:.0f}.toml"
+        edited.write_text(text.replace("altitude_m = 8000.0", f"altitude_m = {h}"))
+        cli = cli_json("boundary", edited, "--dc", "20,40", "--criterion", "floquet",
+                       "--velocity-start", 500)["boundary"]
+        ours = [{k: v for k, v in r.items() if k != "flight.altitude_m"}
+                for r in serial if r["flight.altitude_m"] == h]
+        assert ours == cli
+    # Thinner air, higher boundary (the envelope of docs/boundaries.md rises with altitude).
+    u = {(r["flight.altitude_m"], r["dc_percent"]): r["flutter_velocity_m_s"] for r in serial}
+    assert u[(9000.0, 20)] > u[(8000.0, 20)] and u[(9000.0, 40)] > u[(8000.0, 40)]
+    with pytest.raises(ValueError, match="allowed are"):
+        sweep(path, vary, job="nope")

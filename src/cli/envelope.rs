@@ -16,8 +16,9 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use pneuflutter::analysis::equivalent::{Spring, equivalent_boundary};
+use pneuflutter::output::write_records;
 use pneuflutter::report::plot::Plot;
-use pneuflutter::report::{write_atomic, write_json};
+use pneuflutter::report::write_json;
 use pneuflutter::simulate::{SimulationOptions, options_for_model};
 use pneuflutter::system::AeroelasticSystem;
 use rayon::prelude::*;
@@ -212,32 +213,36 @@ pub fn run(a: Args) -> Result<()> {
     super::boundary::all_resolved(&a.model, rows.iter().map(|r| &r.row))
 }
 
-fn opt(v: Option<f64>) -> String {
-    v.map_or(String::new(), |x| format!("{x:.10e}"))
+/// A line of `envelope.csv`.
+#[derive(Serialize, Default)]
+struct EnvelopeRecord<'a> {
+    altitude_m: f64,
+    dc_percent: f64,
+    flutter_velocity_m_s: Option<f64>,
+    flutter_mach: Option<f64>,
+    frequency_hz: Option<f64>,
+    equivalent_flutter_velocity_m_s: Option<f64>,
+    equivalent_flutter_mach: Option<f64>,
+    error: Option<&'a str>,
 }
 
 fn write_outputs(dir: &std::path::Path, s: &Summary, dcs: &[f64]) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let mut csv = String::from(
-        "altitude_m,dc_percent,flutter_velocity_m_s,flutter_mach,frequency_hz,equivalent_flutter_velocity_m_s,equivalent_flutter_mach,error\n",
-    );
-    for r in s.envelope {
-        csv.push_str(&format!(
-            "{:.10e},{},{},{},{},{},{},{}\n",
-            r.altitude_m,
-            r.row.dc_percent,
-            opt(r.row.flutter_velocity_m_s),
-            opt(r.flutter_mach),
-            opt(r.row.frequency_hz),
-            opt(r.equivalent_flutter_velocity_m_s),
-            opt(r.equivalent_flutter_mach),
-            r.row
-                .error
-                .as_ref()
-                .map_or(String::new(), |e| format!("\"{}\"", e.replace('"', "'")))
-        ));
-    }
-    write_atomic(&dir.join("envelope.csv"), csv.as_bytes())?;
+    let records: Vec<EnvelopeRecord> = s
+        .envelope
+        .iter()
+        .map(|r| EnvelopeRecord {
+            altitude_m: r.altitude_m,
+            dc_percent: r.row.dc_percent,
+            flutter_velocity_m_s: r.row.flutter_velocity_m_s,
+            flutter_mach: r.flutter_mach,
+            frequency_hz: r.row.frequency_hz,
+            equivalent_flutter_velocity_m_s: r.equivalent_flutter_velocity_m_s,
+            equivalent_flutter_mach: r.equivalent_flutter_mach,
+            error: r.row.error.as_deref(),
+        })
+        .collect();
+    write_records(&dir.join("envelope.csv"), &records)?;
     write_json(&dir.join("envelope.json"), s)?;
     let mut plot = Plot::new(
         &format!(

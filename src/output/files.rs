@@ -181,6 +181,75 @@ pub fn write_records<T: serde::Serialize + Default>(
     write_atomic(path, &records_csv(path, records)?)
 }
 
+/// One field of a [`TextTable`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cell {
+    /// A number in its shortest exact form (`None`: an empty field).
+    Number(Option<f64>),
+    /// Text, quoted as needed (`None`: an empty field).
+    Text(Option<String>),
+    Flag(bool),
+}
+
+/// A table whose columns are known only at run time (a study's varied keys), numbers and text
+/// mixed, written as CSV with proper quoting.
+#[derive(Debug, Clone, Default)]
+pub struct TextTable {
+    pub columns: Vec<String>,
+    pub rows: Vec<Vec<Cell>>,
+}
+
+impl TextTable {
+    pub fn new(columns: Vec<String>) -> Self {
+        Self {
+            columns,
+            rows: Vec::new(),
+        }
+    }
+
+    pub fn push(&mut self, row: Vec<Cell>) {
+        debug_assert_eq!(
+            row.len(),
+            self.columns.len(),
+            "row width must match the header"
+        );
+        self.rows.push(row);
+    }
+
+    /// Write as CSV (atomically), refusing non-finite numbers.
+    pub fn write_csv(&self, path: &Path) -> Result<(), OutputError> {
+        let csv_err = |e: csv::Error| OutputError::Io {
+            path: path.to_owned(),
+            source: e.into(),
+        };
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record(&self.columns).map_err(csv_err)?;
+        for (r, row) in self.rows.iter().enumerate() {
+            let mut fields = Vec::with_capacity(row.len());
+            for (c, cell) in row.iter().enumerate() {
+                fields.push(match cell {
+                    Cell::Number(Some(v)) if !v.is_finite() => {
+                        return Err(OutputError::NonFinite {
+                            path: path.to_owned(),
+                            column: self.columns[c].clone(),
+                            row: r,
+                        });
+                    }
+                    Cell::Number(v) => v.map_or(String::new(), |v| format!("{v:?}")),
+                    Cell::Text(t) => t.clone().unwrap_or_default(),
+                    Cell::Flag(b) => b.to_string(),
+                });
+            }
+            w.write_record(&fields).map_err(csv_err)?;
+        }
+        let bytes = w.into_inner().map_err(|e| OutputError::Io {
+            path: path.to_owned(),
+            source: e.into_error(),
+        })?;
+        write_atomic(path, &bytes)
+    }
+}
+
 /// Write a matrix as CSV (no header; row-major, as a user would read it into MATLAB).
 pub fn write_matrix_csv(path: &Path, m: &Mat<f64>) -> Result<(), OutputError> {
     let mut s = String::new();
@@ -270,6 +339,68 @@ mod tests {
         let v5 = f64::from_le_bytes(b[10 + hl + 40..10 + hl + 48].try_into().unwrap());
         assert_eq!(v5, 5.0);
         assert!(String::from_utf8_lossy(&b[10..10 + hl]).contains("'shape': (2, 3)"));
+    }
+
+    #[derive(serde::Serialize, Default)]
+    struct Rec {
+        dc_percent: f64,
+        reason: Option<String>,
+    }
+
+    #[test]
+    fn records_round_trip_quote_text_and_refuse_non_finite_numbers() {
+        let path = Path::new("x.csv");
+        let rows = [
+            Rec {
+                dc_percent: 0.1 + 0.2,
+                reason: Some("a, \"b\"".into()),
+            },
+            Rec {
+                dc_percent: 5.0,
+                reason: None,
+            },
+        ];
+        let text = String::from_utf8(records_csv(path, &rows).unwrap()).unwrap();
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        assert_eq!(r.headers().unwrap(), vec!["dc_percent", "reason"]);
+        let back: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+        assert_eq!(back[0][0].parse::<f64>().unwrap(), 0.1 + 0.2);
+        assert_eq!(&back[0][1], "a, \"b\"");
+        assert_eq!(&back[1][1], "");
+        // No records: the header alone.
+        let empty = records_csv::<Rec>(path, &[]).unwrap();
+        assert_eq!(String::from_utf8(empty).unwrap(), "dc_percent,reason\n");
+        let bad = [Rec {
+            dc_percent: f64::NAN,
+            reason: None,
+        }];
+        match records_csv(path, &bad) {
+            Err(OutputError::NonFinite { column, row, .. }) => {
+                assert_eq!((column.as_str(), row), ("dc_percent", 0))
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_text_table_refuses_non_finite_numbers_with_their_column() {
+        let dir = std::env::temp_dir().join(format!("pf-text-{}", std::process::id()));
+        let path = dir.join("t.csv");
+        let mut t = TextTable::new(vec!["k".into(), "why".into()]);
+        t.push(vec![
+            Cell::Number(Some(1.5)),
+            Cell::Text(Some("x,y".into())),
+        ]);
+        t.write_csv(&path).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            "k,why\n1.5,\"x,y\"\n"
+        );
+        t.push(vec![Cell::Number(Some(f64::INFINITY)), Cell::Flag(true)]);
+        let e = t.write_csv(&dir.join("u.csv")).unwrap_err();
+        assert!(e.to_string().contains("column `k`"), "{e}");
+        assert!(!dir.join("u.csv").exists());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

@@ -5,4 +5,6 @@
 pub mod files;
 pub mod manifest;
 
-pub use files::{OutputError, Table, records_csv, write_atomic, write_json, write_records};
+pub use files::{
+    Cell, OutputError, Table, TextTable, records_csv, write_atomic, write_json, write_records,
+};

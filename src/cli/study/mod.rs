@@ -25,8 +25,9 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use pneuflutter::limits::num;
 use pneuflutter::model::parse;
+use pneuflutter::output::{Cell, TextTable};
 use pneuflutter::report::plot::Plot;
-use pneuflutter::report::{write_atomic, write_json};
+use pneuflutter::report::write_json;
 use pneuflutter::simulate::{DutyCommand, SimulationOptions, options_for_model, simulate};
 use pneuflutter::system::AeroelasticSystem;
 use rayon::prelude::*;
@@ -442,40 +443,41 @@ pub fn run(a: Args) -> Result<()> {
     super::boundary::all_resolved(&a.model, rows.iter().map(|r| &r.row))
 }
 
-fn opt(v: Option<f64>) -> String {
-    v.map_or(String::new(), |x| format!("{x:.10e}"))
-}
-
 fn write_outputs(dir: &std::path::Path, s: &Summary, varies: &[Vary], dcs: &[f64]) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let mut csv = String::new();
-    for v in varies {
-        csv.push_str(&v.key);
-        csv.push(',');
-    }
-    csv.push_str("dc_percent,friction,flutter_velocity_m_s,frequency_hz,bending_frequency_hz,lift_n,response_at_boundary,error\n");
+    let mut columns: Vec<String> = varies.iter().map(|v| v.key.clone()).collect();
+    columns.extend(
+        [
+            "dc_percent",
+            "friction",
+            "flutter_velocity_m_s",
+            "frequency_hz",
+            "bending_frequency_hz",
+            "lift_n",
+            "response_at_boundary",
+            "error",
+        ]
+        .map(String::from),
+    );
+    let mut table = TextTable::new(columns);
     for r in s.study {
-        for v in varies {
-            let x = r.variant[&v.key].as_f64().unwrap_or(f64::NAN);
-            csv.push_str(&format!("{x:.10e},"));
-        }
-        let quote = |t: &Option<String>| {
-            t.as_ref()
-                .map_or(String::new(), |t| format!("\"{}\"", t.replace('"', "'")))
-        };
-        csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{}\n",
-            r.row.dc_percent,
-            r.row.friction,
-            opt(r.row.flutter_velocity_m_s),
-            opt(r.row.frequency_hz),
-            opt(r.bending_frequency_hz),
-            opt(r.lift_n),
-            quote(&r.row.response_at_boundary),
-            quote(&r.row.error)
-        ));
+        let mut cells: Vec<Cell> = varies
+            .iter()
+            .map(|v| Cell::Number(r.variant[&v.key].as_f64()))
+            .collect();
+        cells.extend([
+            Cell::Number(Some(r.row.dc_percent)),
+            Cell::Flag(r.row.friction),
+            Cell::Number(r.row.flutter_velocity_m_s),
+            Cell::Number(r.row.frequency_hz),
+            Cell::Number(r.bending_frequency_hz),
+            Cell::Number(r.lift_n),
+            Cell::Text(r.row.response_at_boundary.clone()),
+            Cell::Text(r.row.error.clone()),
+        ]);
+        table.push(cells);
     }
-    write_atomic(&dir.join("study.csv"), csv.as_bytes())?;
+    table.write_csv(&dir.join("study.csv"))?;
     write_json(&dir.join("study.json"), s)?;
     // Flutter velocity against the first key: one curve per DC (and per value of the second).
     let first = &varies[0];
