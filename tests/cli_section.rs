@@ -415,3 +415,60 @@ fn run_refuses_a_hinge_study_on_a_section() {
         "{err}"
     );
 }
+
+/// `run` on a frequency-domain model with an `[actuator]`: the clamped fin exported at 540 m/s
+/// (a `[structure.modal]` with its `hinge_pitch`, the actuator and piston theory frozen at that
+/// Mach in a one-Mach `.qtab`, fitted by Roger's rational functions) gets the nonlinear part of
+/// the main job. Reference: the clamped fin's own Floquet boundary at DC 40 % (540.9 m/s, at
+/// the match point); piston theory is linear in k, so the rational fit is exact, and the Mach
+/// frozen 0.2 % below the boundary's moves it by less than 0.5 %.
+#[test]
+fn run_on_an_exported_modal_model_adds_the_nonlinear_boundary() {
+    let exported = scratch("run_modal_export");
+    let e = exported.to_str().unwrap();
+    succeed(&[
+        "export",
+        &example("clamped_fin.toml"),
+        "--velocity",
+        "540",
+        "--out",
+        e,
+    ]);
+    let dir = scratch("run_modal_nonlinear");
+    let d = dir.to_str().unwrap();
+    let modal = exported.join("modal_model.toml");
+    let v = json(&["run", modal.to_str().unwrap(), "--out", d, "--json"]);
+    assert!(
+        v["nonlinear_refused"].is_null(),
+        "{}",
+        v["nonlinear_refused"]
+    );
+    let rows = v["nonlinear"]["rows"].as_array().unwrap();
+    let dc40 = rows
+        .iter()
+        .find(|r| r["dc_percent"].as_f64() == Some(40.0))
+        .unwrap();
+    let ours = dc40["flutter_velocity_m_s"].as_f64().unwrap();
+    let clamped = json(&[
+        "boundary",
+        &example("clamped_fin.toml"),
+        "--dc",
+        "40",
+        "--criterion",
+        "floquet",
+        "--velocity-start",
+        "500",
+        "--json",
+    ])["boundary"][0]["flutter_velocity_m_s"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (ours - clamped).abs() < 0.005 * clamped,
+        "exported modal model {ours} m/s vs clamped fin {clamped} m/s"
+    );
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(
+        md.contains("## Nonlinear flutter boundary vs duty cycle"),
+        "{md}"
+    );
+}

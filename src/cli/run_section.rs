@@ -5,7 +5,10 @@
 //! root locus of the rational-function state space, each by [`pneuflutter::analysis::flutter`]
 //! with the outputs of `flutter --out` in `pk/`, `k/`, `root_locus/`: V-g, V-f, the locus, the
 //! RFA fit report), their onsets side by side, and `report.md`. A method the model does not
-//! take is listed with the library's reason, not silently left out.
+//! take is listed with the library's reason, not silently left out. With an `[actuator]` (a
+//! modal model with its `hinge_pitch`, as `export` writes one) the report adds the nonlinear
+//! part of the main job ([`super::run_nonlinear`]: the Floquet boundary vs DC, the equivalent
+//! springs of Eq 17, the DC-step histories), or the reason it cannot be computed.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -18,6 +21,8 @@ use pneuflutter::analysis::{
 use pneuflutter::model::Model;
 use pneuflutter::output::files::write_atomic;
 use pneuflutter::report::write_json;
+
+use super::run_nonlinear::{NonlinearSection, nonlinear_section};
 
 /// One method's outcome: its summary (the `flutter --json` object), or why it does not apply.
 #[derive(serde::Serialize)]
@@ -34,6 +39,11 @@ struct SectionRunSummary<'a> {
     model: &'a str,
     modes: &'a ModesReport,
     flutter: Vec<MethodOutcome<'a>>,
+    /// With an `[actuator]`: the nonlinear boundary and equivalent springs, or why not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    nonlinear: Option<&'a NonlinearSection>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    nonlinear_refused: Option<String>,
 }
 
 /// The three methods in the report's order, with their output folders.
@@ -93,10 +103,28 @@ pub fn run(model: &Model, dir: &Path, json: bool) -> Result<()> {
         };
         outcomes.push(outcome);
     }
+    // The nonlinear part, searched from the p-k onset (else the first method's).
+    let onset = outcomes
+        .iter()
+        .filter_map(|o| o.result.and_then(|r| r.flutter.first()))
+        .map(|p| p.velocity_m_s)
+        .next();
+    let bar = if json {
+        indicatif::ProgressBar::hidden()
+    } else {
+        super::boundary::progress(0, false, "duty cycles")
+    };
+    let (nonlinear, nonlinear_refused) = match nonlinear_section(model, onset, dir, &bar) {
+        Ok(n) => (n, None),
+        Err(e) => (None, Some(super::boundary::error_text(&e))),
+    };
+    bar.finish_and_clear();
     let summary = SectionRunSummary {
         model: &model.name,
         modes: &m,
         flutter: outcomes,
+        nonlinear: nonlinear.as_ref(),
+        nonlinear_refused,
     };
     write_json(&dir.join("summary.json"), &summary)?;
     write_atomic(&dir.join("report.md"), markdown(model, &summary).as_bytes())?;
@@ -217,6 +245,15 @@ fn markdown(model: &Model, s: &SectionRunSummary) -> String {
                 "![V-g]({folder}/vg.png)\n\n![V-f]({folder}/vf.png)\n\nHistories: `{folder}/vg.csv`, `{folder}/flutter_summary.txt`.\n"
             );
         }
+    }
+    if let Some(n) = s.nonlinear {
+        md.push('\n');
+        md.push_str(&super::run_nonlinear::markdown(n));
+    } else if let Some(why) = &s.nonlinear_refused {
+        let _ = writeln!(
+            md,
+            "\n## Nonlinear flutter boundary vs duty cycle\n\nNot computed: {why}\n"
+        );
     }
     let _ = writeln!(
         md,
