@@ -233,10 +233,16 @@ class Model:
         """The normal modes (as ``pneuflutter modes``)."""
         return ModesResult(self._core.modes_json(pitch_stiffness))
 
-    def simulate(self, velocity, dc=None, duration=None, dt=None, friction=False):
-        """The coupled nonlinear time response to a DC step at t = 0 (as ``pneuflutter
-        simulate``; DC in percent, default the model's); the GIL is released while it runs."""
-        text, history = self._core.simulate_json(velocity, dc, duration, dt, friction)
+    def simulate(self, velocity, dc=None, duration=None, dt=None, friction=False,
+                 schedule_1=None, schedule_2=None):
+        """The coupled nonlinear time response (as ``pneuflutter simulate``): a DC step at
+        t = 0 (DC in percent, default the model's; negative drives cylinder 2), or duty-cycle
+        schedules of cylinder 1 (nose-up) and 2 (nose-down) as ``[(time_s, dc_percent), ...]``
+        points, piecewise linear, sampled at each PWM cycle start (a cylinder without one
+        vents). The GIL is released while it runs."""
+        pts = lambda s: None if s is None else [(float(t), float(d)) for t, d in s]  # noqa: E731
+        text, history = self._core.simulate_json(velocity, dc, duration, dt, friction,
+                                                 pts(schedule_1), pts(schedule_2))
         return SimulationResult(text, history)
 
     def flutter(self, method="root-locus", pitch_stiffness=None, velocity_min=None,

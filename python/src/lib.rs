@@ -109,7 +109,8 @@ impl Model {
     /// The coupled time simulation after a DC step: the `simulate --json` object as JSON text,
     /// and the history as NumPy arrays (the columns of `time_history.csv`, `modal` as an
     /// array modes × samples, and a missile's `body_heave_m`, `body_pitch_deg`).
-    #[pyo3(signature = (velocity, dc = None, duration = None, dt = None, friction = false))]
+    #[pyo3(signature = (velocity, dc = None, duration = None, dt = None, friction = false, schedule_1 = None, schedule_2 = None))]
+    #[allow(clippy::too_many_arguments)]
     fn simulate_json<'py>(
         &self,
         py: Python<'py>,
@@ -118,11 +119,32 @@ impl Model {
         duration: Option<f64>,
         dt: Option<f64>,
         friction: bool,
+        schedule_1: Option<Vec<(f64, f64)>>,
+        schedule_2: Option<Vec<(f64, f64)>>,
     ) -> PyResult<(String, Bound<'py, PyDict>)> {
+        use pneuflutter::analysis::checks::schedule;
+        use pneuflutter::pneumatic::DutySchedule;
+        let one = |name: &str, points: &Option<Vec<(f64, f64)>>| match points {
+            Some(p) => schedule(name, p).map_err(ModelError::new_err),
+            None => Ok(DutySchedule::Constant(0.0)),
+        };
+        let schedules = if schedule_1.is_some() || schedule_2.is_some() {
+            if dc.is_some() {
+                return Err(ModelError::new_err(
+                    "dc: not with schedule_1 / schedule_2 (a schedule replaces the step); allowed is one of them",
+                ));
+            }
+            Some([
+                one("schedule_1", &schedule_1)?,
+                one("schedule_2", &schedule_2)?,
+            ])
+        } else {
+            None
+        };
         let request = SimulateRequest {
             velocity_m_s: velocity,
             dc_percent: dc,
-            schedules: None,
+            schedules,
             duration_s: duration,
             time_step_s: dt,
             friction,
@@ -252,6 +274,7 @@ impl Model {
     /// The model's matrices at one flight point written to `out` (as `pneuflutter export`):
     /// `format` "csv", "op4" or "bdf"; returns what was written, as JSON text.
     #[pyo3(signature = (out, velocity, format = "csv", dt = None, pitch_stiffness = None, table_velocities = None))]
+    #[allow(clippy::too_many_arguments)]
     fn export_json(
         &self,
         py: Python<'_>,

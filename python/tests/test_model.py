@@ -129,3 +129,16 @@ def test_simulate_refusals_name_the_keyword(examples):
         m.simulate(500.0, dt=0.0)
     with pytest.raises(pneuflutter.ModelError, match="no \\[actuator\\] table"):
         pneuflutter.Model.load(examples / "panel_ssss.toml").simulate(500.0)
+
+
+def test_simulate_schedules_equal_the_cli(examples):
+    path = examples / "clamped_fin.toml"
+    m = pneuflutter.Model.load(path)
+    r = m.simulate(500.0, duration=0.4, schedule_1=[(0, 0), (0.2, 40)], schedule_2=[(0.3, 10)])
+    cli = cli_json("simulate", path, "--velocity", 500, "--duration", 0.4,
+                   "--schedule-1", "0:0,0.2:40", "--schedule-2", "0.3:10")
+    assert r.to_dict() == cli
+    with pytest.raises(pneuflutter.ModelError, match="schedule_1 `0.2:40`: the times must"):
+        m.simulate(500.0, schedule_1=[(0.3, 0), (0.2, 40)])
+    with pytest.raises(pneuflutter.ModelError, match="dc: not with schedule_1"):
+        m.simulate(500.0, dc=20, schedule_1=[(0, 10)])

@@ -142,3 +142,33 @@ pub fn duty_cycles(dcs: &[f64], name: &str) -> Result<(), String> {
     }
     Ok(())
 }
+
+/// A cylinder's duty-cycle schedule from `(time_s, dc_percent)` points: times ≥ 0 s and
+/// increasing, duty cycles 0-100 %, at least one point; piecewise linear in fractions
+/// ([`crate::pneumatic::DutySchedule`]). `name` is the option (`--schedule-1`, `schedule_1`).
+pub fn schedule(
+    name: &str,
+    points: &[(f64, f64)],
+) -> Result<crate::pneumatic::DutySchedule, String> {
+    let mut out: Vec<(f64, f64)> = Vec::with_capacity(points.len());
+    for &(t, d) in points {
+        let p = format!("{}:{}", num(t), num(d));
+        if !(t.is_finite() && t >= 0.0 && d.is_finite() && (0.0..=100.0).contains(&d)) {
+            return Err(format!(
+                "{name} `{p}`: allowed are times ≥ 0 s and duty cycles 0-100 %"
+            ));
+        }
+        if let Some(&(t0, _)) = out.last()
+            && t <= t0
+        {
+            return Err(format!("{name} `{p}`: the times must increase"));
+        }
+        out.push((t, d / 100.0));
+    }
+    if out.is_empty() {
+        return Err(format!(
+            "{name}: give at least one `time_s:dc_percent` point"
+        ));
+    }
+    Ok(crate::pneumatic::DutySchedule::PiecewiseLinear(out))
+}

@@ -59,33 +59,23 @@ pub struct Args {
     pub out: Option<PathBuf>,
 }
 
-/// A `time_s:dc_percent` list as a piecewise-linear schedule (fractions), checked.
+/// A `time_s:dc_percent` list as a piecewise-linear schedule (fractions), checked
+/// ([`pneuflutter::analysis::checks::schedule`]); none: the cylinder vents.
 fn schedule(flag: &str, points: Option<&Vec<String>>) -> Result<DutySchedule> {
     let Some(points) = points else {
         return Ok(DutySchedule::Constant(0.0));
     };
-    let mut out = Vec::with_capacity(points.len());
+    let mut pairs = Vec::with_capacity(points.len());
     for p in points {
         let parsed = p.split_once(':').and_then(|(t, d)| {
             Some((t.trim().parse::<f64>().ok()?, d.trim().parse::<f64>().ok()?))
         });
-        let Some((t, d)) = parsed else {
+        let Some(pair) = parsed else {
             anyhow::bail!("{flag} `{p}`: allowed are comma-separated `time_s:dc_percent` points");
         };
-        if !(t.is_finite() && t >= 0.0 && d.is_finite() && (0.0..=100.0).contains(&d)) {
-            anyhow::bail!("{flag} `{p}`: allowed are times ≥ 0 s and duty cycles 0-100 %");
-        }
-        if let Some(&(t0, _)) = out.last()
-            && t <= t0
-        {
-            anyhow::bail!("{flag} `{p}`: the times must increase");
-        }
-        out.push((t, d / 100.0));
+        pairs.push(pair);
     }
-    if out.is_empty() {
-        anyhow::bail!("{flag}: give at least one `time_s:dc_percent` point");
-    }
-    Ok(DutySchedule::PiecewiseLinear(out))
+    pneuflutter::analysis::checks::schedule(flag, &pairs).map_err(anyhow::Error::msg)
 }
 
 /// Write the CSV, the plots and the summary into `dir`.
