@@ -409,6 +409,7 @@ fn write_fin_bdf(a: &Args, model: &pneuflutter::model::Model) -> Result<()> {
         StructureSpec::TypicalSection(_) => Err("a [structure.typical_section] (no mesh)"),
         StructureSpec::Modal(_) => Err("a [structure.modal] (matrices, no mesh)"),
         StructureSpec::Missile(_) => Err("a [structure.missile] (fins on a beam body)"),
+        StructureSpec::Nastran(_) => Err("a [structure.nastran] (its deck is the input)"),
     };
     let spec = kind.map_err(|what| {
         anyhow::anyhow!(

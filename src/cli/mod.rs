@@ -87,7 +87,11 @@ pub(crate) fn new_causes(e: &anyhow::Error) -> Vec<String> {
 
 /// Load and validate a model file (the error names the file, the key and what is allowed).
 pub(crate) fn load_model(path: &std::path::Path) -> Result<pneuflutter::model::Model> {
-    Ok(pneuflutter::model::load(path)?)
+    let model = pneuflutter::model::load(path)?;
+    for w in model.warnings() {
+        eprintln!("warning: {w}");
+    }
+    Ok(model)
 }
 
 /// A hinge spring given on the command line must be finite and non-negative.

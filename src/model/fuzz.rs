@@ -86,6 +86,11 @@ fn check_accepted(m: &Model) {
         }
         StructureSpec::Modal(s) => within(s.mode_names.len(), MAX_MODES),
         StructureSpec::TypicalSection(_) => {}
+        StructureSpec::Nastran(n) => {
+            within(n.fin.n_modes, MAX_MODES);
+            within(n.fin.quads.len(), MAX_MESH_ELEMENTS);
+            within(n.fin.grids.len(), crate::model::nastran::MAX_DECK_GRIDS);
+        }
         StructureSpec::Missile(s) => {
             within(s.modes, MAX_MODES);
             let fins = s.movable_fin.fin.mesh_span * s.movable_fin.fin.mesh_chord

@@ -34,6 +34,37 @@ pub struct RawStructure {
     pub typical_section: Option<RawTypicalSection>,
     pub modal: Option<RawModalStructure>,
     pub missile: Option<RawMissile>,
+    pub nastran: Option<RawNastranFin>,
+}
+
+/// A fin given as a Nastran bulk-data deck (`[structure.nastran]`): its plates, masses,
+/// springs and constraints from the deck, its hinge, modes and aerodynamic planform here.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawNastranFin {
+    /// The bulk-data deck, relative to the model file.
+    pub deck: String,
+    /// The grid whose R2 is the fin's pitch θ (the root's RBE2 independent grid); absent: no
+    /// hinge, the fin held as the deck holds it.
+    pub hinge_grid: Option<i64>,
+    /// The SPC set to apply (needed when the deck has several).
+    pub spc_set: Option<i64>,
+    pub modes: usize,
+    #[serde(default)]
+    pub damping_ratio: f64,
+    /// Rotational spring on the hinge grid's pitch, added to the deck's own springs.
+    #[serde(default)]
+    pub pitch_stiffness_nm_per_rad: f64,
+    #[serde(default)]
+    pub fictitious_pitch_inertia_kg_m2: f64,
+    /// The aerodynamic planform (piston-theory panels of `[aerodynamics]`).
+    pub root_chord_m: f64,
+    pub tip_chord_m: f64,
+    pub span_m: f64,
+    #[serde(default)]
+    pub sweep_le_deg: f64,
+    /// The basic (X, Y) of the planform's root leading edge, m (default [0, 0]).
+    pub root_leading_edge_m: Option<Vec<f64>>,
 }
 
 /// The full missile: a free-free body beam with a movable (forward) fin on a hinge and a fixed

@@ -131,6 +131,21 @@ pub struct MissileSpec {
     pub damping_ratio: f64,
 }
 
+/// A fin given as a Nastran bulk-data deck (`[structure.nastran]`): the deck's plates, masses,
+/// springs and constraints as our FE fin ([`crate::structure::deck::ShellFin`], with the
+/// model's pitch spring), and the aerodynamic planform.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NastranFinSpec {
+    /// The deck, as resolved.
+    pub deck: PathBuf,
+    pub planform: Planform,
+    pub fin: crate::structure::deck::ShellFin,
+    /// The deck's hinge grid id (its R2 is the pitch), if hinged.
+    pub hinge_grid: Option<u32>,
+    /// The cards and grids not read, in one message (printed once by the CLI).
+    pub warning: Option<String>,
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub enum StructureSpec {
     Fin(FinSpec),
@@ -138,6 +153,7 @@ pub enum StructureSpec {
     TypicalSection(TypicalSectionSpec),
     Modal(ModalStructureSpec),
     Missile(Box<MissileSpec>),
+    Nastran(Box<NastranFinSpec>),
 }
 
 impl StructureSpec {
@@ -150,6 +166,7 @@ impl StructureSpec {
             Self::TypicalSection(t) => Some(Planform::rectangle(2.0 * t.semichord_m, 1.0)),
             Self::Modal(_) => None,
             Self::Missile(m) => Some(m.movable_fin.fin.planform),
+            Self::Nastran(n) => Some(n.planform),
         }
     }
 }
@@ -205,6 +222,17 @@ pub struct FlightSpec {
     pub atmosphere: AtmosphereState,
     /// The model's default operating velocity, m/s.
     pub velocity_m_s: Option<f64>,
+}
+
+impl Model {
+    /// What the model's files hold that was not read (a deck's cards outside the subset), for
+    /// the user to see once.
+    pub fn warnings(&self) -> Vec<String> {
+        match &self.structure {
+            StructureSpec::Nastran(n) => n.warning.iter().cloned().collect(),
+            _ => Vec::new(),
+        }
+    }
 }
 
 /// The default divergence guard on |θ|, deg (`[analysis] pitch_limit_deg`).

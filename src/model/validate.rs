@@ -228,12 +228,13 @@ impl Checker {
             raw.typical_section.is_some(),
             raw.modal.is_some(),
             raw.missile.is_some(),
+            raw.nastran.is_some(),
         ];
         match given.iter().filter(|g| **g).count() {
             0 => Err(ModelError::Missing {
                 file: self.file.clone(),
                 key: "structure.fin".into(),
-                why: "give one of [structure.fin], [structure.plate], [structure.typical_section], [structure.modal] or [structure.missile]"
+                why: "give one of [structure.fin], [structure.plate], [structure.typical_section], [structure.modal], [structure.missile] or [structure.nastran]"
                     .into(),
             }),
             1 => {
@@ -245,6 +246,8 @@ impl Checker {
                     self.modal(m).map(StructureSpec::Modal)
                 } else if let Some(m) = raw.missile {
                     self.missile(m).map(|s| StructureSpec::Missile(Box::new(s)))
+                } else if let Some(n) = raw.nastran {
+                    self.nastran(n).map(|s| StructureSpec::Nastran(Box::new(s)))
                 } else {
                     let t = raw.typical_section.expect("exactly one structure table is given");
                     self.typical_section(t).map(StructureSpec::TypicalSection)
@@ -252,7 +255,7 @@ impl Checker {
             }
             _ => Err(ModelError::Inconsistent {
                 file: self.file.clone(),
-                message: "more than one of [structure.fin], [structure.plate], [structure.typical_section], [structure.modal], [structure.missile] is given; give exactly one".into(),
+                message: "more than one of [structure.fin], [structure.plate], [structure.typical_section], [structure.modal], [structure.missile], [structure.nastran] is given; give exactly one".into(),
             }),
         }
     }
@@ -357,6 +360,94 @@ impl Checker {
                 &k("fictitious_pitch_inertia_kg_m2"),
                 f.fictitious_pitch_inertia_kg_m2,
             )?,
+        })
+    }
+
+    /// `[structure.nastran]`: the keys checked, then the deck read and its cards turned into
+    /// the FE fin ([`super::nastran`]); a deck error names the key, the deck and the card.
+    fn nastran(&self, n: RawNastranFin) -> Result<NastranFinSpec, ModelError> {
+        let k = |s: &str| format!("structure.nastran.{s}");
+        let id = |key: &str, v: Option<i64>| -> Result<Option<u32>, ModelError> {
+            match v {
+                None => Ok(None),
+                Some(v) if (1..=u32::MAX as i64).contains(&v) => Ok(Some(v as u32)),
+                Some(v) => Err(self.out_of_range(
+                    &k(key),
+                    v,
+                    &format!("a Nastran id from 1 to {}", u32::MAX),
+                )),
+            }
+        };
+        let hinge_grid = id("hinge_grid", n.hinge_grid)?;
+        let spc_set = id("spc_set", n.spc_set)?;
+        let modes = self.count(&k("modes"), n.modes, (1, MAX_MODES), MODES_REASON)?;
+        let damping_ratio = self.within(&k("damping_ratio"), n.damping_ratio, 0.0, 0.5)?;
+        let pitch = self.bounded(
+            &k("pitch_stiffness_nm_per_rad"),
+            n.pitch_stiffness_nm_per_rad,
+            (0.0, MAX_PITCH_STIFFNESS),
+            PITCH_STIFFNESS_REASON,
+        )?;
+        let inertia = self.non_negative(
+            &k("fictitious_pitch_inertia_kg_m2"),
+            n.fictitious_pitch_inertia_kg_m2,
+        )?;
+        if hinge_grid.is_none() {
+            for (key, v) in [
+                ("pitch_stiffness_nm_per_rad", pitch),
+                ("fictitious_pitch_inertia_kg_m2", inertia),
+            ] {
+                if v != 0.0 {
+                    return Err(self.out_of_range(
+                        &k(key),
+                        v,
+                        "0 without structure.nastran.hinge_grid (the spring and inertia act on the hinge grid's pitch): give hinge_grid",
+                    ));
+                }
+            }
+        }
+        let planform = Planform {
+            root_chord_m: self.positive(&k("root_chord_m"), n.root_chord_m)?,
+            tip_chord_m: self.positive(&k("tip_chord_m"), n.tip_chord_m)?,
+            span_m: self.positive(&k("span_m"), n.span_m)?,
+            sweep_le_rad: self
+                .within(&k("sweep_le_deg"), n.sweep_le_deg, -75.0, 75.0)?
+                .to_radians(),
+        };
+        let root_leading_edge_m = match n.root_leading_edge_m.as_deref() {
+            None => [0.0, 0.0],
+            Some(&[x, y]) if x.is_finite() && y.is_finite() => [x, y],
+            Some(other) => {
+                return Err(self.out_of_range(
+                    &k("root_leading_edge_m"),
+                    format!("{other:?}"),
+                    "two finite numbers [X, Y], m: the basic coordinates of the planform's root leading edge",
+                ));
+            }
+        };
+        let path = self.relative(&n.deck);
+        let deck_error = |message: String| ModelError::Inconsistent {
+            file: self.file.clone(),
+            message: format!("{} = \"{}\": {message}", k("deck"), n.deck),
+        };
+        let bulk = crate::nastran::bulk::read_bulk(&path).map_err(|e| deck_error(e.to_string()))?;
+        let keys = super::nastran::DeckFinKeys {
+            hinge_grid,
+            spc_set,
+            modes,
+            damping_ratio,
+            pitch_stiffness_nm_per_rad: pitch,
+            pitch_inertia_kg_m2: inertia,
+            planform,
+            root_leading_edge_m,
+        };
+        let (fin, warning) = super::nastran::shell_fin(&path, &bulk, &keys).map_err(deck_error)?;
+        Ok(NastranFinSpec {
+            deck: path,
+            planform,
+            fin,
+            hinge_grid,
+            warning,
         })
     }
 

@@ -9,11 +9,14 @@
 //! * [`fin`], [`plate`], [`beam`]: builders — the hinged fin, rectangular plates with any edge
 //!   conditions, beams with end conditions.
 //! * [`shapes`]: FE mode shapes at any planform point ([`modal::ModeShapeField`]).
+//! * [`deck`], [`spline`]: a fin given as a Nastran deck's plates, grids and constraints, its
+//!   modes carried to the panels by the infinite-plate spline.
 
 pub mod assembly;
 pub mod beam;
 pub mod body;
 pub mod constraints;
+pub mod deck;
 pub mod describe;
 pub mod eigen;
 pub mod error;
@@ -26,6 +29,7 @@ pub mod modes;
 pub mod plate;
 mod plate_solve;
 pub mod shapes;
+pub mod spline;
 #[cfg(test)]
 mod verification;
 

@@ -22,6 +22,7 @@ use crate::aero::rational::mach_rfa::{MachOutOfRange, MachRfa, MachRfaError};
 use crate::aero::unsteady::mach_tables::MachTables;
 use crate::aero::unsteady::tabulated::TabulatedQ;
 use crate::model::{AeroTheory, Edge, Model, StructureSpec};
+use crate::structure::deck::DeckFinModes;
 use crate::structure::fin::{FinModes, FinRoot, FinStructure, ThicknessDistribution};
 use crate::structure::missile::{BodyFin, MissileModes, MissileStructure};
 use crate::structure::modal::{ModalModel, ModeShapeField};
@@ -60,6 +61,8 @@ pub enum BuiltStructure {
     Modal(ModalModel),
     /// The full missile (half model): body, movable and fixed fin.
     Missile(Box<MissileModes>),
+    /// A fin given as a bulk-data deck (`[structure.nastran]`), its shapes splined to the panels.
+    Deck(Box<DeckFinModes>),
 }
 
 impl BuiltStructure {
@@ -69,6 +72,7 @@ impl BuiltStructure {
             Self::Plate(p) => &p.modal,
             Self::Modal(m) => m,
             Self::Missile(m) => &m.modal,
+            Self::Deck(d) => &d.modal,
         }
     }
 
@@ -80,6 +84,7 @@ impl BuiltStructure {
             Self::Plate(p) => Some(&p.shapes),
             Self::Modal(_) => None,
             Self::Missile(m) => Some(&m.movable),
+            Self::Deck(d) => Some(&d.shapes),
         }
     }
 }
@@ -251,6 +256,25 @@ pub fn build_structure(
                 BuiltStructure::Missile(Box::new(missile_structure(m, k).build()?)),
                 k,
             )
+        }
+        StructureSpec::Nastran(n) => {
+            let k = pitch_stiffness_nm_per_rad.unwrap_or(n.fin.pitch_spring_nm_per_rad);
+            if k != 0.0 && n.hinge_grid.is_none() {
+                return Err(SystemError::Modal(format!(
+                    "{}: a hinge spring of {k} N·m/rad needs structure.nastran.hinge_grid (the grid whose R2 is the fin's pitch)",
+                    model.file.display()
+                )));
+            }
+            let mut fin = n.fin.clone();
+            fin.pitch_spring_nm_per_rad = k;
+            let modes = fin.build().map_err(|e| {
+                SystemError::Modal(format!(
+                    "{}: structure.nastran.deck = \"{}\": {e}",
+                    model.file.display(),
+                    n.deck.display()
+                ))
+            })?;
+            (BuiltStructure::Deck(Box::new(modes)), k)
         }
         StructureSpec::TypicalSection(_) => {
             return Err(SystemError::NotPistonModel(
@@ -602,6 +626,14 @@ impl BuiltStructure {
                 };
             }
             Self::Missile(m) => (&m.movable, m.modal.n_modes()),
+            Self::Deck(d) => {
+                return NodalShapes {
+                    nodes: d.plate_grids.iter().map(|&g| d.grids[g]).collect(),
+                    w: (0..d.modal.n_modes())
+                        .map(|j| d.plate_grids.iter().map(|&g| d.full[(3 * g, j)]).collect())
+                        .collect(),
+                };
+            }
         };
         NodalShapes {
             nodes: shapes.mesh().nodes.clone(),

@@ -1,0 +1,624 @@
+//! A fin given as the plates, masses, springs and constraints of a bulk-data deck (the
+//! `[structure.nastran]` model; the cards are turned into this plain model by
+//! `model::nastran`), and its normal modes (Eq 1-3).
+//!
+//! The same finite elements as the TOML fin ([`crate::structure::fin`]): one MITC4 plate per
+//! quad, assembled in the given order, so the same mesh gives the same matrices. Bending only,
+//! three DOFs per grid `(w, βx, βy)` in the plate's plane (Nastran's T3, −R2, R1 of a plate in
+//! the basic X-Y plane): a flat plate's membrane freedoms (T1, T2, R3) do not couple with its
+//! bending, so they are left out, with what acts on them only.
+//!
+//! * Point masses (CONM2): `m` on the deflection at the mass's offset `w + βx dx + βy dy`, and
+//!   the rotary inertia on `(βx, βy)`.
+//! * Springs (CELAS2): `k (s₁ u₁ − s₂ u₂)²/2` between two DOFs (one grounded if an end is
+//!   absent), `s` the sign of the Nastran component in our DOF.
+//! * Fixed DOFs (SPC, SPC1, GRID PS) and rigid links (RBE2): a dependent DOF follows the
+//!   independent grid's rigid motion, `w_m = w_n + βx_n (x_m − x_n) + βy_n (y_m − y_n)`,
+//!   `βx_m = βx_n`, `βy_m = βy_n`.
+//! * The hinge: a grid whose R2 is the fin's pitch θ about the spanwise axis through it (nose
+//!   up: `βx = −θ`), with the model's pitch spring and fictitious inertia on θ; θ of each mode
+//!   is its relative pitch (the backup structure is ground, as for the TOML fin). Without a
+//!   hinge the fin is held as the deck holds it and has no pitch output.
+//!
+//! Every DOF that is neither fixed nor dependent is a reduced DOF (constraints by
+//! transformation, [`crate::structure::constraints`]); the modes are solved as the TOML fin's
+//! are ([`crate::structure::eigen::lowest_modes`], the rigid pitch given as a known rigid
+//! shape when no spring holds it), named by the same shape classes, their signs fixed by the
+//! same rules. The mode shapes reach the aerodynamic panels through the infinite-plate spline
+//! of the plate grids' deflections ([`crate::structure::spline`]).
+
+use faer::Mat;
+
+use crate::structure::assembly::PLATE_DOFS_PER_NODE;
+use crate::structure::constraints::DofTransformBuilder;
+use crate::structure::describe::FinShapeClass;
+use crate::structure::eigen::{RigidShape, column, lowest_modes, m_correlation};
+use crate::structure::error::StructureError;
+use crate::structure::fem::mitc4::{PlateSection, mitc4_matrices};
+use crate::structure::fin::RIGID_PITCH_NAME;
+use crate::structure::modal::ModalModel;
+use crate::structure::modes::{modal_model, ordinal};
+use crate::structure::spline::{SplineError, SplineModeShapes};
+
+/// A DOF of a grid: 0 `w`, 1 `βx`, 2 `βy`.
+pub type Dof = usize;
+
+/// Our DOF and its sign for a Nastran component of a plate in the basic X-Y plane (`None`:
+/// a membrane component, T1, T2 or R3).
+pub fn component_dof(component: u8) -> Option<(Dof, f64)> {
+    match component {
+        3 => Some((0, 1.0)),
+        4 => Some((2, 1.0)),
+        5 => Some((1, -1.0)),
+        _ => None,
+    }
+}
+
+/// A lumped mass at a grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointMass {
+    pub grid: usize,
+    pub mass_kg: f64,
+    /// The mass's offset from the grid in the plate's plane, m.
+    pub offset_m: [f64; 2],
+    /// Nastran's I11, I21, I22 about the mass's centre (kg·m²).
+    pub inertia_kg_m2: [f64; 3],
+}
+
+/// A scalar spring between two DOFs (`None`: grounded), each with its sign.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Spring {
+    pub stiffness: f64,
+    pub ends: [Option<(usize, Dof, f64)>; 2],
+}
+
+/// A rigid link: the `dofs` of `dependent` follow `independent`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidLink {
+    pub independent: usize,
+    pub dependent: usize,
+    pub dofs: [bool; 3],
+}
+
+/// A fin's plates, masses, springs and constraints (SI, grids indexed from 0).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShellFin {
+    /// Grid coordinates in the plate's plane, m.
+    pub grids: Vec<[f64; 2]>,
+    /// Each grid's name in messages (its deck id).
+    pub grid_ids: Vec<u32>,
+    /// Quads by grid index, counter-clockwise.
+    pub quads: Vec<[usize; 4]>,
+    pub quad_ids: Vec<u32>,
+    pub sections: Vec<PlateSection>,
+    pub masses: Vec<PointMass>,
+    pub springs: Vec<Spring>,
+    /// Fixed (grid, DOF).
+    pub fixed: Vec<(usize, Dof)>,
+    pub links: Vec<RigidLink>,
+    /// The hinge grid: its R2 is the pitch θ.
+    pub hinge: Option<usize>,
+    pub pitch_spring_nm_per_rad: f64,
+    pub pitch_inertia_kg_m2: f64,
+    /// The grids the spline interpolates (the plates' grids).
+    pub spline_grids: Vec<usize>,
+    /// Grid coordinates of the aerodynamic planform's origin (its root leading edge), m.
+    pub planform_origin_m: [f64; 2],
+    pub n_modes: usize,
+    pub damping_ratio: f64,
+}
+
+/// What can go wrong building a deck fin's modes.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DeckFinError {
+    #[error("{0}")]
+    Structure(#[from] StructureError),
+    #[error("the spline of the plate grids to the aerodynamic panels: {0}")]
+    Spline(#[from] SplineError),
+    #[error("{0}")]
+    Constraint(String),
+}
+
+/// The modes of a deck fin.
+#[derive(Debug, Clone)]
+pub struct DeckFinModes {
+    pub modal: ModalModel,
+    pub shapes: SplineModeShapes,
+    /// Full mode vectors, `3 n_grids × n_modes` (grid i's `(w, βx, βy)` at rows 3i..3i+3).
+    pub full: Mat<f64>,
+    /// Grid coordinates (the rows of `full`), m.
+    pub grids: Vec<[f64; 2]>,
+    /// The plates' grids (the spline's), indices into `grids`.
+    pub plate_grids: Vec<usize>,
+    /// The hinge axis x (grid coordinates), m, if hinged.
+    pub hinge_x_m: Option<f64>,
+    /// Plates and point masses, kg.
+    pub mass_kg: f64,
+    /// Independent DOFs after the constraints.
+    pub n_dofs: usize,
+}
+
+enum State {
+    Master(usize),
+    Fixed,
+    Dependent(usize),
+}
+
+impl ShellFin {
+    /// Assembled `(K, M)` over all grids' `(w, βx, βy)`: the MITC4 plates, then the point
+    /// masses and springs.
+    pub fn assemble(&self) -> Result<(Mat<f64>, Mat<f64>), StructureError> {
+        let n = PLATE_DOFS_PER_NODE * self.grids.len();
+        let mut k = Mat::<f64>::zeros(n, n);
+        let mut m = Mat::<f64>::zeros(n, n);
+        for (e, (nodes, section)) in self.quads.iter().zip(&self.sections).enumerate() {
+            let xy = nodes.map(|g| self.grids[g]);
+            let em = mitc4_matrices(&xy, section, e)?;
+            for (p, &np) in nodes.iter().enumerate() {
+                for (q, &nq) in nodes.iter().enumerate() {
+                    for a in 0..3 {
+                        for b in 0..3 {
+                            let (gi, gj) = (3 * np + a, 3 * nq + b);
+                            k[(gi, gj)] += em.stiffness[3 * p + a][3 * q + b];
+                            m[(gi, gj)] += em.mass[3 * p + a][3 * q + b];
+                        }
+                    }
+                }
+            }
+        }
+        for pm in &self.masses {
+            let b = 3 * pm.grid;
+            // w at the mass: w + βx dx + βy dy.
+            let t = [1.0, pm.offset_m[0], pm.offset_m[1]];
+            for a in 0..3 {
+                for c in 0..3 {
+                    m[(b + a, b + c)] += pm.mass_kg * t[a] * t[c];
+                }
+            }
+            // Rotary inertia: R1 = βy, R2 = −βx, Nastran's [[I11, −I21], [−I21, I22]] on (R1, R2).
+            let [i11, i21, i22] = pm.inertia_kg_m2;
+            m[(b + 1, b + 1)] += i22;
+            m[(b + 2, b + 2)] += i11;
+            m[(b + 1, b + 2)] += i21;
+            m[(b + 2, b + 1)] += i21;
+        }
+        for s in &self.springs {
+            let terms: Vec<(usize, f64)> = s
+                .ends
+                .iter()
+                .enumerate()
+                .filter_map(|(e, end)| {
+                    end.map(|(g, d, sign)| (3 * g + d, if e == 0 { sign } else { -sign }))
+                })
+                .collect();
+            for &(i, a) in &terms {
+                for &(j, b) in &terms {
+                    k[(i, j)] += s.stiffness * a * b;
+                }
+            }
+        }
+        Ok((k, m))
+    }
+
+    /// Plates and point masses, kg.
+    pub fn mass_kg(&self) -> f64 {
+        let plates: f64 = self
+            .quads
+            .iter()
+            .zip(&self.sections)
+            .map(|(q, s)| {
+                let xy = q.map(|g| self.grids[g]);
+                let area = 0.5
+                    * ((xy[2][0] - xy[0][0]) * (xy[3][1] - xy[1][1])
+                        - (xy[3][0] - xy[1][0]) * (xy[2][1] - xy[0][1]));
+                s.density_kg_m3 * s.thickness_m * area
+            })
+            .sum();
+        plates + self.masses.iter().map(|m| m.mass_kg).sum::<f64>()
+    }
+
+    /// Solve the lowest `n_modes` modes and carry them to the panels.
+    pub fn build(&self) -> Result<DeckFinModes, DeckFinError> {
+        let n_grids = self.grids.len();
+        let n_full = PLATE_DOFS_PER_NODE * n_grids;
+        let name = |g: usize| self.grid_ids[g];
+        let dof_name = |d: Dof| ["T3", "R2", "R1"][d];
+        // Fixed first, then each link's dependents.
+        let mut fixed = vec![false; n_full];
+        for &(g, d) in &self.fixed {
+            fixed[3 * g + d] = true;
+        }
+        let mut dependent_of: Vec<Option<usize>> = vec![None; n_full];
+        for (l, link) in self.links.iter().enumerate() {
+            for d in (0..3).filter(|&d| link.dofs[d]) {
+                let i = 3 * link.dependent + d;
+                if fixed[i] {
+                    return Err(DeckFinError::Constraint(format!(
+                        "grid {} {} is both fixed (SPC, SPC1 or GRID PS) and dependent on grid {} (RBE2): allowed is one of the two",
+                        name(link.dependent),
+                        dof_name(d),
+                        name(link.independent)
+                    )));
+                }
+                if let Some(other) = dependent_of[i] {
+                    return Err(DeckFinError::Constraint(format!(
+                        "grid {} {} is dependent on grid {} and on grid {} (two RBE2s): allowed is one",
+                        name(link.dependent),
+                        dof_name(d),
+                        name(self.links[other].independent),
+                        name(link.independent)
+                    )));
+                }
+                dependent_of[i] = Some(l);
+            }
+        }
+        let mut tb = DofTransformBuilder::new(n_full);
+        let mut state = Vec::with_capacity(n_full);
+        for i in 0..n_full {
+            state.push(if fixed[i] {
+                State::Fixed
+            } else if let Some(l) = dependent_of[i] {
+                State::Dependent(l)
+            } else {
+                State::Master(tb.add_independent())
+            });
+        }
+        for i in 0..n_full {
+            match state[i] {
+                State::Master(r) => tb.tie(i, &[(r, 1.0)]),
+                State::Fixed => tb.fix(i),
+                State::Dependent(l) => {
+                    let link = self.links[l];
+                    let (gm, gn) = (link.dependent, link.independent);
+                    let d = i % 3;
+                    let coefficients: [(Dof, f64); 3] = if d == 0 {
+                        let dx = self.grids[gm][0] - self.grids[gn][0];
+                        let dy = self.grids[gm][1] - self.grids[gn][1];
+                        [(0, 1.0), (1, dx), (2, dy)]
+                    } else {
+                        [(d, 1.0), (0, 0.0), (0, 0.0)]
+                    };
+                    let mut terms = Vec::with_capacity(3);
+                    for (dn, c) in coefficients {
+                        if c == 0.0 {
+                            continue;
+                        }
+                        match state[3 * gn + dn] {
+                            State::Master(r) => terms.push((r, c)),
+                            State::Fixed => {}
+                            State::Dependent(_) => {
+                                return Err(DeckFinError::Constraint(format!(
+                                    "grid {} {} is the independent DOF of an RBE2 and itself dependent on another RBE2: chains of rigid elements are not read (allowed: an independent grid whose DOFs are free or fixed)",
+                                    name(gn),
+                                    dof_name(dn)
+                                )));
+                            }
+                        }
+                    }
+                    tb.tie(i, &terms);
+                }
+            }
+        }
+        let transform = tb.build();
+        let n_reduced = transform.n_reduced();
+        if self.n_modes == 0 || self.n_modes > n_reduced {
+            return Err(StructureError::TooManyModes {
+                requested: self.n_modes,
+                available: n_reduced,
+            }
+            .into());
+        }
+        // The pitch θ = −βx of the hinge grid, a reduced DOF.
+        let theta = match self.hinge {
+            None => None,
+            Some(h) => match state[3 * h + 1] {
+                State::Master(r) => Some(r),
+                _ => {
+                    return Err(DeckFinError::Constraint(format!(
+                        "the hinge grid {} has its pitch R2 fixed or dependent: allowed is a hinge grid free in R2 (the pitch)",
+                        name(h)
+                    )));
+                }
+            },
+        };
+        let (k, m) = self.assemble()?;
+        let mut k_r = transform.reduce(&k);
+        let mut m_r = transform.reduce(&m);
+        let mut known_rigid = Vec::new();
+        let mut pitch_field = None;
+        let hinge_x_m = self.hinge.map(|h| self.grids[h][0]);
+        if let (Some(th), Some(x_h)) = (theta, hinge_x_m) {
+            k_r[(th, th)] += self.pitch_spring_nm_per_rad;
+            m_r[(th, th)] += self.pitch_inertia_kg_m2;
+            // The rigid pitch: every grid rotating by θ = 1 about the hinge axis.
+            let mut reduced = vec![0.0; n_reduced];
+            for (i, s) in state.iter().enumerate() {
+                if let State::Master(r) = *s {
+                    let g = i / 3;
+                    reduced[r] = match i % 3 {
+                        0 => -(self.grids[g][0] - x_h),
+                        1 => -1.0,
+                        _ => 0.0,
+                    };
+                }
+            }
+            if self.pitch_spring_nm_per_rad == 0.0 {
+                known_rigid.push(RigidShape {
+                    name: RIGID_PITCH_NAME.to_string(),
+                    reduced: reduced.clone(),
+                });
+            }
+            pitch_field = Some(reduced);
+        }
+        let mut set = lowest_modes(&k_r, &m_r, self.n_modes, &known_rigid)?;
+        let mut full = transform.expand(&set.vectors);
+        let flip = |set: &mut crate::structure::eigen::ModeSet, full: &mut Mat<f64>, j: usize| {
+            for i in 0..full.nrows() {
+                full[(i, j)] = -full[(i, j)];
+            }
+            for i in 0..set.vectors.nrows() {
+                set.vectors[(i, j)] = -set.vectors[(i, j)];
+            }
+        };
+        let mut descriptions = Vec::with_capacity(self.n_modes);
+        let mut counts = [0usize; 3];
+        for j in 0..self.n_modes {
+            // The largest |w| positive (as the TOML fin's).
+            let peak = (0..n_grids)
+                .map(|g| full[(3 * g, j)])
+                .fold(0.0f64, |a, b| if b.abs() > a.abs() { b } else { a });
+            if peak < 0.0 {
+                flip(&mut set, &mut full, j);
+            }
+            let phi = column(&set.vectors, j);
+            let pitch_like = pitch_field
+                .as_ref()
+                .is_some_and(|r| m_correlation(&m_r, &phi, r) > 0.5);
+            if let Some(th) = theta
+                && (set.rigid[j] || pitch_like)
+                && -set.vectors[(th, j)] < 0.0
+            {
+                flip(&mut set, &mut full, j);
+            }
+            let name = if set.rigid[j] {
+                set.rigid_name[j]
+                    .clone()
+                    .unwrap_or_else(|| "rigid".to_string())
+            } else if pitch_like {
+                "fin pitch".to_string()
+            } else {
+                let w: Vec<f64> = (0..n_grids).map(|g| full[(3 * g, j)]).collect();
+                match self.shape_class(&w) {
+                    Some(class) => {
+                        let slot = match class {
+                            FinShapeClass::Bending => 0,
+                            FinShapeClass::Torsion => 1,
+                            FinShapeClass::ChordwiseBending => 2,
+                        };
+                        counts[slot] += 1;
+                        format!("{} {}", ordinal(counts[slot]), class.noun())
+                    }
+                    None => format!("elastic mode {}", j + 1),
+                }
+            };
+            descriptions.push(name);
+        }
+        let relative_pitch = (0..self.n_modes)
+            .map(|j| theta.map_or(0.0, |th| -set.vectors[(th, j)]))
+            .collect();
+        let modal = modal_model(&set, descriptions, self.damping_ratio, relative_pitch)?;
+        let points: Vec<[f64; 2]> = self.spline_grids.iter().map(|&g| self.grids[g]).collect();
+        let w = Mat::<f64>::from_fn(points.len(), self.n_modes, |i, j| {
+            full[(3 * self.spline_grids[i], j)]
+        });
+        let shapes = SplineModeShapes::new(&points, &w, self.planform_origin_m)?;
+        Ok(DeckFinModes {
+            modal,
+            shapes,
+            full,
+            grids: self.grids.clone(),
+            plate_grids: self.spline_grids.clone(),
+            hinge_x_m,
+            mass_kg: self.mass_kg(),
+            n_dofs: n_reduced,
+        })
+    }
+
+    /// The TOML fin's shape classes ([`crate::structure::describe::fin_shape_class`]) on the
+    /// plate grids grouped into spanwise stations of equal y (`None` when no station has two
+    /// grids at different x).
+    fn shape_class(&self, w: &[f64]) -> Option<FinShapeClass> {
+        let mut order: Vec<usize> = self.spline_grids.clone();
+        order.sort_by(|&a, &b| self.grids[a][1].total_cmp(&self.grids[b][1]));
+        let extent = order
+            .last()
+            .map_or(0.0, |&g| self.grids[g][1] - self.grids[order[0]][1])
+            .abs()
+            .max(f64::MIN_POSITIVE);
+        let (mut bend, mut tors, mut chord, mut rows) = (0.0, 0.0, 0.0, 0);
+        let mut start = 0;
+        while start < order.len() {
+            let y0 = self.grids[order[start]][1];
+            let mut end = start + 1;
+            while end < order.len() && self.grids[order[end]][1] - y0 <= 1e-9 * extent {
+                end += 1;
+            }
+            let row = &order[start..end];
+            start = end;
+            let nc = row.len() as f64;
+            let x = |g: usize| self.grids[g][0];
+            let xbar = row.iter().map(|&g| x(g)).sum::<f64>() / nc;
+            let var = row.iter().map(|&g| (x(g) - xbar).powi(2)).sum::<f64>() / nc;
+            if row.len() < 2 || var == 0.0 {
+                continue;
+            }
+            let a = row.iter().map(|&g| w[g]).sum::<f64>() / nc;
+            let b = row.iter().map(|&g| (x(g) - xbar) * w[g]).sum::<f64>() / (nc * var);
+            let resid = row
+                .iter()
+                .map(|&g| (w[g] - a - b * (x(g) - xbar)).powi(2))
+                .sum::<f64>()
+                / nc;
+            bend += a * a;
+            tors += b * b * var;
+            chord += resid;
+            rows += 1;
+        }
+        (rows > 0).then(|| {
+            if bend >= tors && bend >= chord {
+                FinShapeClass::Bending
+            } else if tors >= chord {
+                FinShapeClass::Torsion
+            } else {
+                FinShapeClass::ChordwiseBending
+            }
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::aero::piston::panels::{PanelGrid, PanelGridSpec};
+    use crate::geometry::Planform;
+    use crate::structure::fin::{FinRoot, FinStructure};
+    use crate::structure::modal::ModeShapeField;
+
+    /// The clamped fin of `examples/clamped_fin.toml` (12 × 8 MITC4, hinge at 25 % chord).
+    fn toml_fin(spring: f64, inertia: f64) -> FinStructure {
+        let mut f = FinStructure::uniform(
+            Planform::rectangle(0.10, 0.104488),
+            0.00227387,
+            71e9,
+            0.33,
+            2800.0,
+            0.25,
+        );
+        f.root = FinRoot::Hinged {
+            pitch_spring_nm_per_rad: spring,
+            pitch_inertia_kg_m2: inertia,
+        };
+        f.damping_ratio = 0.03;
+        f
+    }
+
+    /// The TOML fin's mesh as a deck holds it (`export --format bdf`): grid i = node i, a
+    /// hinge grid at (x_h, 0) with the root grids on it by an RBE2, fixed but in R2.
+    fn as_shell(f: &FinStructure) -> ShellFin {
+        let (mesh, sections, _) = f.mesh_sections().unwrap();
+        let n = mesh.n_nodes();
+        let x_h = f.hinge_chord_fraction * f.planform.root_chord_m;
+        let mut grids = mesh.nodes.clone();
+        grids.push([x_h, 0.0]);
+        let (spring, inertia) = match f.root {
+            FinRoot::Hinged {
+                pitch_spring_nm_per_rad,
+                pitch_inertia_kg_m2,
+            } => (pitch_spring_nm_per_rad, pitch_inertia_kg_m2),
+            FinRoot::Clamped => unreachable!(),
+        };
+        ShellFin {
+            grid_ids: (1..=n as u32 + 1).collect(),
+            quads: mesh.elements.clone(),
+            quad_ids: (1..=mesh.elements.len() as u32).collect(),
+            sections,
+            masses: Vec::new(),
+            springs: Vec::new(),
+            fixed: vec![(n, 0), (n, 2)],
+            links: (0..=mesh.n_x)
+                .map(|j| RigidLink {
+                    independent: n,
+                    dependent: mesh.node_index(0, j),
+                    dofs: [true; 3],
+                })
+                .collect(),
+            hinge: Some(n),
+            pitch_spring_nm_per_rad: spring,
+            pitch_inertia_kg_m2: inertia,
+            spline_grids: (0..n).collect(),
+            planform_origin_m: [0.0, 0.0],
+            n_modes: f.n_modes,
+            damping_ratio: f.damping_ratio,
+            grids,
+        }
+    }
+
+    /// The same mesh, elements and hinge give the TOML fin's modes: frequencies, names, the
+    /// relative pitch and the nodal deflections (up to round-off, 1e-10), with a free pitch and
+    /// with a spring and a fictitious inertia on it.
+    #[test]
+    fn deck_fin_of_the_toml_mesh_has_the_toml_fins_modes() {
+        for (spring, inertia) in [(0.0, 0.0), (150.5, 2.5e-6)] {
+            let f = toml_fin(spring, inertia);
+            let toml = f.build().unwrap();
+            let deck = as_shell(&f).build().unwrap();
+            assert_eq!(deck.n_dofs, toml.n_dofs);
+            assert!((deck.mass_kg - toml.mass_kg).abs() < 1e-15 * toml.mass_kg);
+            for (j, (a, b)) in toml.modal.modes.iter().zip(&deck.modal.modes).enumerate() {
+                assert_eq!(a.description, b.description, "mode {}", j + 1);
+                assert_eq!(a.kind, b.kind);
+                let df = (a.frequency_hz - b.frequency_hz).abs();
+                assert!(
+                    df <= 1e-10 * a.frequency_hz.max(1.0),
+                    "mode {}: {a:?} {b:?}",
+                    j + 1
+                );
+                let dp = toml.modal.relative_pitch[j] - deck.modal.relative_pitch[j];
+                assert!(dp.abs() < 1e-10 * toml.modal.relative_pitch[j].abs().max(1.0));
+                let w = toml.shapes.nodal_w(j);
+                let peak = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for (node, wn) in w.iter().enumerate() {
+                    let d = (deck.full[(3 * node, j)] - wn).abs();
+                    assert!(d < 1e-10 * peak, "mode {} node {node}: {d:e}", j + 1);
+                }
+            }
+        }
+    }
+
+    /// The spline of the grid deflections against the TOML fin's own interpolation (bilinear
+    /// w and βx in the element) at the Gauss points of the clamped fin's 6 × 4 panels, per mode
+    /// relative to the mode's largest |w| (and largest slope): the two interpolations of the
+    /// same nodal values differ by the mesh's discretization, not more. Measured on modes 2-5:
+    /// w within 0.36, 1.1, 2.6 and 3.7 % of its peak, ∂w/∂x within 1.4, 1.9, 2.3 and 2.3 %
+    /// (between the nodes the FE interpolation is bilinear in w and in the rotation βx, which
+    /// differs from ∂w/∂x by the shear strain; the spline is smooth and differentiates w).
+    #[test]
+    fn spline_gives_the_panels_what_the_fe_interpolation_gives() {
+        let f = toml_fin(0.0, 0.0);
+        let toml = f.build().unwrap();
+        let deck = as_shell(&f).build().unwrap();
+        let grid = PanelGrid::new(
+            &f.planform,
+            PanelGridSpec {
+                n_span: 6,
+                n_chord: 4,
+                gauss_order: 2,
+            },
+        )
+        .unwrap();
+        let n = f.n_modes;
+        let (mut w1, mut s1, mut w2, mut s2) =
+            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let mut worst = vec![(0.0f64, 0.0f64); n];
+        let mut peak = vec![(0.0f64, 0.0f64); n];
+        for p in &grid.points {
+            toml.shapes.eval(p.x_m, p.y_m, &mut w1, &mut s1);
+            deck.shapes.eval(p.x_m, p.y_m, &mut w2, &mut s2);
+            for j in 0..n {
+                worst[j].0 = worst[j].0.max((w1[j] - w2[j]).abs());
+                worst[j].1 = worst[j].1.max((s1[j] - s2[j]).abs());
+                peak[j].0 = peak[j].0.max(w1[j].abs());
+                peak[j].1 = peak[j].1.max(s1[j].abs());
+            }
+        }
+        let rel: Vec<(f64, f64)> = (0..n)
+            .map(|j| (worst[j].0 / peak[j].0, worst[j].1 / peak[j].1))
+            .collect();
+        eprintln!("spline vs FE interpolation at the panel points, per mode (w, slope): {rel:?}");
+        // The rigid pitch is linear: the spline reproduces it exactly.
+        assert!(rel[0].0 < 1e-12 && rel[0].1 < 1e-10, "{rel:?}");
+        for (j, &(dw, ds)) in rel.iter().enumerate() {
+            assert!(dw < 5e-2 && ds < 3e-2, "mode {}: {dw:e} {ds:e}", j + 1);
+        }
+    }
+}
