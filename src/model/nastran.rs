@@ -188,7 +188,7 @@ pub fn shell_fin(
         let area = 0.5
             * ((p4[2][0] - p4[0][0]) * (p4[3][1] - p4[1][1])
                 - (p4[3][0] - p4[1][0]) * (p4[2][1] - p4[0][1]));
-        if !(area.abs() > 1e-12 * extent * extent) {
+        if area.is_nan() || area.abs() <= 1e-12 * extent * extent {
             return Err(fail(format!(
                 "its grids {g:?} enclose no area in the X-Y plane (allowed: a convex quad)"
             )));

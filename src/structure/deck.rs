@@ -464,7 +464,7 @@ impl ShellFin {
             chord += resid;
             rows += 1;
         }
-        (rows > 0).then(|| {
+        (rows > 0).then_some({
             if bend >= tors && bend >= chord {
                 FinShapeClass::Bending
             } else if tors >= chord {

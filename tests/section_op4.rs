@@ -1,0 +1,94 @@
+//! The typical section's OP4 round trip: the Hodges & Pierce section of
+//! `examples/typical_section.toml` (its generalized mass and stiffness as the typical-section
+//! path builds them, and Theodorsen's exact Q(ik) at 97 reduced frequencies, the table of
+//! `examples/modal_section.qtab`) written by pneuflutter's own OP4 writer (`nastran::op4`, the
+//! writer of `export --format op4`) as MHH, KHH, BHH and QHH, in text and in binary, and read
+//! back as a `[structure.modal] op4` model with `q_op4`: `flutter --method pk --json` gives the
+//! flutter point of the same section given as TOML + `.qtab` (`examples/modal_section.toml`) to
+//! the bit, and the typical section's own p-k flutter point (exact Theodorsen, no table) to the
+//! table's interpolation error (measured 1.4e-8 in velocity, 1.2e-8 in frequency; bound 1e-6).
+//!
+//! (`export --format op4` itself writes the matrices of a piston-theory model at a velocity; a
+//! typical section's Theodorsen aerodynamics has no such export, so the section's matrices go
+//! through the same writer here.)
+
+mod common;
+use common::*;
+
+use std::path::Path;
+
+use pneuflutter::aero::unsteady::theodorsen::TheodorsenSection;
+use pneuflutter::analysis::section_flutter::SectionSystem;
+use pneuflutter::model::load;
+use pneuflutter::nastran::op4::{self, Encoding, Op4Matrix};
+
+/// The reduced frequencies of `examples/modal_section.qtab` (tests/modal_section.rs).
+fn table_k() -> Vec<f64> {
+    let mut k: Vec<f64> = (0..=50).map(|i| 0.02 * f64::from(i)).collect();
+    k.extend((11..=40).map(|i| 0.1 * f64::from(i)));
+    k.extend((9..=24).map(|i| 0.5 * f64::from(i)));
+    k
+}
+
+fn pk(model: &str) -> (f64, f64) {
+    let v = json(&["flutter", model, "--method", "pk", "--json"]);
+    let f = &v["flutter"][0];
+    (
+        f["velocity_m_s"].as_f64().unwrap(),
+        f["frequency_hz"].as_f64().unwrap(),
+    )
+}
+
+#[test]
+fn the_typical_sections_matrices_as_op4_give_its_flutter_point() {
+    let sys =
+        SectionSystem::build(&load(Path::new(&example("typical_section.toml"))).unwrap()).unwrap();
+    let t = sys.section.expect("a typical section");
+    let aero = TheodorsenSection {
+        semichord_m: t.semichord_m,
+        span_m: 1.0,
+        elastic_axis_a: t.elastic_axis_semichords,
+    };
+    let ks = table_k();
+    let n = 2;
+    let q = faer::Mat::<faer::c64>::from_fn(n, n * ks.len(), |i, c| aero.q(ks[c / n])[(i, c % n)]);
+    let m = &sys.modal;
+    let matrices = [
+        Op4Matrix::from_real("MHH", &m.mass),
+        Op4Matrix::from_real("KHH", &m.stiffness),
+        Op4Matrix::from_real("BHH", &m.damping),
+        Op4Matrix::from_complex("QHH", &q),
+    ];
+    let pairs: Vec<String> = ks.iter().map(|k| format!("[0.0, {k:?}]")).collect();
+    let reference = pk(&example("modal_section.toml"));
+    let exact = pk(&example("typical_section.toml"));
+    for (tag, encoding) in [
+        ("text", Encoding::Text),
+        ("binary", Encoding::BinaryLittleEndian),
+    ] {
+        let dir = scratch(&format!("section_op4_{tag}"));
+        std::fs::create_dir_all(&dir).unwrap();
+        op4::write(&dir.join("section.op4"), &matrices, encoding).unwrap();
+        let model = format!(
+            "[model]\nname = \"typical section from OP4\"\n\n[structure.modal]\nmode_names = [\"heave\", \"pitch\"]\nop4 = \"section.op4\"\nmass = \"MHH\"\nstiffness = \"KHH\"\ndamping = \"BHH\"\n\n[aerodynamics]\ntheory = \"tabulated\"\nq_op4 = \"section.op4\"\nq_matrix = \"QHH\"\nreference_semichord_m = {:?}\nq_mach_k = [{}]\n\n[flight]\naltitude_m = 0.0\n\n[analysis]\nvelocity_min_m_s = 10.0\nvelocity_max_m_s = 300.0\nvelocity_points = 59\n",
+            t.semichord_m,
+            pairs.join(", ")
+        );
+        let path = dir.join("model.toml");
+        std::fs::write(&path, model).unwrap();
+        let got = pk(path.to_str().unwrap());
+        eprintln!(
+            "{tag}: OP4 model {got:?}, TOML + .qtab {reference:?}, typical section {exact:?}"
+        );
+        assert_eq!(
+            (got.0.to_bits(), got.1.to_bits()),
+            (reference.0.to_bits(), reference.1.to_bits()),
+            "{tag}: {got:?} vs {reference:?}"
+        );
+        assert!(
+            ((got.0 - exact.0) / exact.0).abs() < 1e-6
+                && ((got.1 - exact.1) / exact.1).abs() < 1e-6,
+            "{tag}: {got:?} vs the typical section's {exact:?}"
+        );
+    }
+}
