@@ -1,7 +1,8 @@
 //! `nastran::bulk` against pyNastran 1.4.1 (the independent writer and reader, pinned in
 //! `tests/oracle/requirements.txt`, installed into `target/oracle-venv` by the test set-up):
 //! `tests/oracle/bulk_oracle.py` has pyNastran write one deck of every card of the structural
-//! subset (CORD2R systems chained to basic, GRIDs in them, CQUAD4, CTRIA3, CBAR, CBEAM, CONM2,
+//! subset (CORD2R systems chained to basic, a CORD2C, a CORD2S defined in it and a CORD2R
+//! defined in that, GRIDs in them, CQUAD4, CTRIA3, CBAR, CBEAM, CONM2,
 //! CELAS2, RBE2, SPC1 with THRU, SPC, PSHELL, PBAR, PBARL ROD/TUBE/BAR/BOX/I, a prismatic PBEAM
 //! of one and of two stations, MAT1, the
 //! properties and materials through an INCLUDE, PARAM and EIGRL outside the subset) in small
@@ -95,7 +96,11 @@ fn decks_written_by_pynastran_read_as_pynastran_reads_them() {
         );
         let count = |c: &str| d["card_count"][c].as_u64().unwrap_or(0) as usize;
         assert_eq!(deck.grids.len(), count("GRID"));
-        assert_eq!(deck.coords.len(), count("CORD2R"));
+        assert_eq!(
+            deck.coords.len(),
+            count("CORD2R") + count("CORD2C") + count("CORD2S")
+        );
+        assert_eq!((count("CORD2C"), count("CORD2S")), (1, 1), "{fmt}");
         assert_eq!(deck.shells.len(), count("CQUAD4") + count("CTRIA3"));
         assert_eq!(deck.bars.len(), count("CBAR") + count("CBEAM"));
         assert_eq!(deck.springs.len(), count("CELAS2"));
@@ -115,20 +120,20 @@ fn decks_written_by_pynastran_read_as_pynastran_reads_them() {
             assert_eq!(s.rid, u(&c["rid"]));
             for i in 0..3 {
                 close(
-                    &ctx(&format!("CORD2R {id} origin")),
+                    &ctx(&format!("{} {id} origin", s.kind.card())),
                     s.origin[i],
                     f(&c["origin"][i]),
                 );
                 for k in 0..3 {
                     close(
-                        &ctx(&format!("CORD2R {id} axis {k}")),
+                        &ctx(&format!("{} {id} axis {k}", s.kind.card())),
                         s.axes[k][i],
                         f(&c["axes"][k][i]),
                     );
                 }
             }
         }
-        let mut in_systems = 0;
+        let (mut in_systems, mut curvilinear) = (0, 0);
         for (id, g) in d["grids"].as_object().unwrap() {
             let ours = &deck.grids[&id.parse().unwrap()];
             assert_eq!(ours.cp, u(&g["cp"]), "{fmt} GRID {id} CP");
@@ -144,8 +149,13 @@ fn decks_written_by_pynastran_read_as_pynastran_reads_them() {
                 );
             }
             in_systems += usize::from(ours.cp != 0);
+            curvilinear += usize::from(matches!(ours.cp, 4..=6));
         }
         assert!(in_systems >= 15, "most grids are given in a CORD2R system");
+        assert_eq!(
+            curvilinear, 6,
+            "grids in the CORD2C, the CORD2S and the CORD2R in it"
+        );
 
         for (id, e) in d["elements"].as_object().unwrap() {
             let id: u32 = id.parse().unwrap();

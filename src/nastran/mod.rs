@@ -3,7 +3,7 @@
 //! [`units`]: their matrices from Nastran's customary in-lbf-s into SI; [`deck`]: the MKAERO
 //! and AERO cards of a bulk-data deck; [`bdf`]: a SOL 103 deck of a plate model (GRID, CQUAD4,
 //! PSHELL, MAT1, the root as SPC1 or RBE2 + SPC1), written; [`bulk`]: the structural bulk data
-//! of a deck (GRID, CORD2R, elements, properties, MAT1, constraints, INCLUDE), read.
+//! of a deck (GRID, CORD2R/C/S, elements, properties, MAT1, constraints, INCLUDE), read.
 
 pub mod bdf;
 pub mod bulk;

@@ -2,7 +2,8 @@
 
     python bulk_oracle.py OUTDIR
 
-One model (executive and case control, CORD2R systems chained to basic, GRIDs in and with
+One model (executive and case control, CORD2R systems chained to basic, a CORD2C, a CORD2S
+defined in it and a CORD2R defined in that (grids in each), GRIDs in and with
 displacements in those systems, CQUAD4, CTRIA3, CBAR, CBEAM, CONM2, CELAS2, RBE2, SPC1 with a
 THRU range, SPC, PSHELL, PBAR, PBARL ROD/TUBE/BAR/BOX/I, PBEAM (prismatic), MAT1, and cards outside the subset:
 PARAM, EIGRL) written by pyNastran as OUTDIR/FMT/main.bdf with the properties and materials in
@@ -42,6 +43,14 @@ def model():
     m.add_cord2r(1, [0.5, -0.25, 1.0], [0.5, -0.25, 2.0], [1.5, 0.75, 1.0])
     m.add_cord2r(2, [r(), r(), r()], [r(), r(), r() + 3.0], [r() + 3.0, r(), r()], rid=1)
     m.add_cord2r(3, [r(), r(), r()], [r() + 3.0, r(), r()], [r(), r() + 3.0, r()], rid=2)
+    # Curvilinear systems: a CORD2C in basic, a CORD2S defined in it (its points cylindrical),
+    # a CORD2R defined in the spherical one; grids 21-26 in the three.
+    m.add_cord2c(4, [0.3, -0.2, 0.1], [0.3, -0.2, 1.1], [1.3, 0.6, 0.1])
+    m.add_cord2s(5, [1.5, 30.0, 0.5], [1.5, 30.0, 2.5], [2.5, 75.0, 0.5], rid=4)
+    m.add_cord2r(6, [2.0, 40.0, 70.0], [2.0, 60.0, 70.0], [3.0, 40.0, 20.0], rid=5)
+    for nid, cp in zip(range(21, 27), [4, 5, 6, 4, 5, 6]):
+        m.add_grid(nid, [rnd.uniform(0.5, 2.0), rnd.uniform(-170.0, 170.0), rnd.uniform(5.0, 175.0)],
+                   cp=cp)
     for nid in range(1, 21):
         m.add_grid(nid, [r(-1.0, 1.0) * 10 ** rnd.randint(-3, 2) for _ in range(3)],
                    cp=nid % 4, cd=(nid // 4) % 4, ps="" if nid % 5 else "345", seid=0)

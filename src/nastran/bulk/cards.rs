@@ -258,10 +258,15 @@ pub(super) fn build(lexed: Lexed) -> Result<BulkDeck, BulkError> {
                 c.none_after(9)?;
                 insert(&mut deck.grids, id, g, &c, |g| g.at)?;
             }
-            "CORD2R" => {
+            name @ ("CORD2R" | "CORD2C" | "CORD2S") => {
                 let id = c.id(1, "CID")?;
                 let s = Cord2r {
                     id,
+                    kind: match name {
+                        "CORD2R" => coords::CoordKind::Rectangular,
+                        "CORD2C" => coords::CoordKind::Cylindrical,
+                        _ => coords::CoordKind::Spherical,
+                    },
                     rid: c.id_or(2, "RID", 0, 0)?,
                     a: [c.real(3, "A1")?, c.real(4, "A2")?, c.real(5, "A3")?],
                     b: [c.real(6, "B1")?, c.real(7, "B2")?, c.real(8, "B3")?],
@@ -790,7 +795,7 @@ fn section(kind: &str, d: &[f64]) -> Result<(f64, f64, f64, f64, Option<f64>), S
     })
 }
 
-/// Resolve every CORD2R to basic (through its RID chain) and put every GRID into basic.
+/// Resolve every coordinate system to basic (through its RID chain) and put every GRID into basic.
 fn resolve(deck: &mut BulkDeck) -> Result<(), BulkError> {
     let err = |at: Location, card: &str, id: u32, message: String| -> BulkError {
         BulkError::Card {
@@ -815,7 +820,7 @@ fn resolve(deck: &mut BulkDeck) -> Result<(), BulkError> {
                 let s = &deck.coords[&id];
                 return Err(err(
                     s.at,
-                    "CORD2R",
+                    s.kind.card(),
                     id,
                     format!(
                         "its reference systems (RID) form a cycle: {chain:?} → {}",
@@ -826,10 +831,10 @@ fn resolve(deck: &mut BulkDeck) -> Result<(), BulkError> {
             if !deck.coords.contains_key(&top.rid) {
                 return Err(err(
                     top.at,
-                    "CORD2R",
+                    top.kind.card(),
                     top.id,
                     format!(
-                        "RID {} is not a CORD2R of the deck (only CORD2R systems are read)",
+                        "RID {} is not a CORD2R, CORD2C or CORD2S of the deck",
                         top.rid
                     ),
                 ));
@@ -852,7 +857,7 @@ fn resolve(deck: &mut BulkDeck) -> Result<(), BulkError> {
                     )
                 }
             };
-            s.axes = coords::axes(a, b, c).map_err(|m| err(s.at, "CORD2R", cid, m))?;
+            s.axes = coords::axes(a, b, c).map_err(|m| err(s.at, s.kind.card(), cid, m))?;
             s.origin = a;
             done.insert(cid, s);
         }
@@ -866,9 +871,7 @@ fn resolve(deck: &mut BulkDeck) -> Result<(), BulkError> {
                     line: g.at.line,
                     card: "GRID".into(),
                     id: g.id.to_string(),
-                    message: format!(
-                        "{what} {cid} is not a CORD2R of the deck (only CORD2R systems are read)"
-                    ),
+                    message: format!("{what} {cid} is not a CORD2R, CORD2C or CORD2S of the deck"),
                 });
             }
         }

@@ -1,6 +1,7 @@
 //! A reader of the structural bulk data of a Nastran deck, into plain typed data (no
-//! dependence on the structure's types): `GRID` (in the basic system or a `CORD2R` one, CP and
-//! CD, with `GRDSET` defaults), `CORD2R` (its reference chain to basic resolved), `CQUAD4`,
+//! dependence on the structure's types): `GRID` (in the basic system or a `CORD2R`, `CORD2C` or
+//! `CORD2S` one, CP and CD, with `GRDSET` defaults), the three systems (each reference chain to
+//! basic resolved, through curvilinear systems too), `CQUAD4`,
 //! `CTRIA3`, `CBAR` / `CBEAM` (connectivity, orientation vector or grid, offsets, pin flags,
 //! property), `CONM2`, `CELAS2`, `PSHELL`, `PBAR`, `PBARL` (the `ROD`, `TUBE`, `BAR`, `BOX` and
 //! `I` sections, with their area and inertias), a prismatic `PBEAM`, `MAT1` (E, G, ν completed
@@ -21,7 +22,7 @@ mod lex;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-pub use coords::Cord2r;
+pub use coords::{CoordKind, Cord2r};
 
 /// Largest total size of a deck and all the files it includes, bytes.
 pub const MAX_TOTAL_BYTES: u64 = super::deck::MAX_DECK_BYTES;
@@ -464,7 +465,10 @@ impl BulkDeck {
                     m.at,
                     "CONM2",
                     m.id,
-                    format!("CID {} is not a CORD2R of the deck", m.cid),
+                    format!(
+                        "CID {} is not a CORD2R, CORD2C or CORD2S of the deck",
+                        m.cid
+                    ),
                 ));
             }
         }

@@ -106,6 +106,37 @@ fn case_control_is_skipped_and_enddata_ends() {
     );
 }
 
+/// CORD2C and CORD2S points (R, θ, Z) and (R, θ, φ) by their definitions (MSC Quick Reference
+/// Guide), and a rectangular system whose points A, B, C are given in a cylindrical one.
+#[test]
+fn cylindrical_and_spherical_systems_resolve_to_basic() {
+    // Both at the basic origin with basic axes; system 3 rectangular, defined in system 1:
+    // A = (R 1, θ 90°, Z 0) = basic (0, 1, 0), B = (1, 90°, 1) above it, C = (√2, 45°, 0) = (1, 1, 0).
+    let text = "CORD2C,1,,0.,0.,0.,0.,0.,1.\n,1.,0.,0.\nCORD2S,2,,0.,0.,0.,0.,0.,1.\n,1.,0.,0.\n\
+CORD2R,3,1,1.,90.,0.,1.,90.,1.\n,1.4142135623730951,45.,0.\n\
+GRID,1,1,2.,90.,1.\nGRID,2,2,2.,90.,90.\nGRID,3,2,2.,0.,0.\nGRID,4,1,2.,30.,-1.\nGRID,5,3,1.,0.,0.\n";
+    let d = parse(text).unwrap();
+    let want: [(u32, [f64; 3]); 5] = [
+        (1, [0.0, 2.0, 1.0]),
+        (2, [0.0, 2.0, 0.0]),
+        (3, [0.0, 0.0, 2.0]),
+        (4, [3f64.sqrt(), 1.0, -1.0]),
+        (5, [1.0, 1.0, 0.0]),
+    ];
+    for (id, w) in want {
+        let g = d.grids[&id].basic;
+        for (a, b) in g.iter().zip(w) {
+            assert!((a - b).abs() < 1e-15, "grid {id}: {g:?} vs {w:?}");
+        }
+    }
+    assert_eq!(
+        d.coords[&3].origin.map(|v| (v * 1e12).round()),
+        [0.0, 1e12, 0.0]
+    );
+    assert_eq!(d.coords[&1].kind.card(), "CORD2C");
+    assert_eq!(d.coords[&2].kind.card(), "CORD2S");
+}
+
 #[test]
 fn cord2r_chains_resolve_to_basic() {
     // System 2 in system 1 (rotated 90° about z, origin (1, 0, 0)): its x is basic y.
