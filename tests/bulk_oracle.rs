@@ -94,6 +94,8 @@ fn decks_written_by_pynastran_read_as_pynastran_reads_them() {
             w.contains("EIGRL ×1") && w.contains("PARAM ×2") && w.contains("main.bdf:"),
             "{w}"
         );
+        // PARAM is not read, but WTMASS's value is kept (it scales every mass).
+        assert_eq!(deck.wtmass.map(|w| w.0), Some(0.00259), "{fmt}");
         let count = |c: &str| d["card_count"][c].as_u64().unwrap_or(0) as usize;
         assert_eq!(deck.grids.len(), count("GRID"));
         assert_eq!(

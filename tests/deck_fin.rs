@@ -301,6 +301,12 @@ fn decks_we_cannot_represent_are_refused_naming_the_deck_the_card_and_what_is_al
             &["SPC 1", "enforced", "allowed: D blank or 0"],
         ),
         (
+            "wtmass",
+            PLATE.replace("ENDDATA", "PARAM,WTMASS,0.00259\nENDDATA"),
+            "",
+            &["PARAM WTMASS = 0.00259", "allowed: WTMASS 1"],
+        ),
+        (
             "two_sets",
             PLATE.replace("SPC1,1,345,1,2", "SPC1,1,345,1,2\nSPC1,2,345,1,2"),
             "",

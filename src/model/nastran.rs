@@ -18,8 +18,8 @@
 //!   out, noted); `RBE2` (its bending components); `SPC1` and `SPC` of one set (zero enforced
 //!   value; `structure.nastran.spc_set` chooses when the deck has several).
 //!
-//! Refused with an error: `CTRIA3` (no triangular element here), `CBAR` / `CBEAM`, a grid out of
-//! the plane, a displacement system other than basic, a scalar point. Every card outside the
+//! The deck is SI (`PARAM,WTMASS` 1 or absent). Refused with an error: `CTRIA3` (no triangular
+//! element here), `CBAR` / `CBEAM`, a grid out of the plane, a displacement system other than basic, a scalar point. Every card outside the
 //! structural subset (EIGRL, PARAM, …) and every grid no element, mass, spring or rigid element
 //! uses is named in one warning.
 
@@ -55,6 +55,14 @@ pub fn shell_fin(
     keys: &DeckFinKeys,
 ) -> Result<(ShellFin, Option<String>), String> {
     deck.check_references().map_err(|e| e.to_string())?;
+    if let Some((w, at)) = deck.wtmass
+        && w != 1.0
+    {
+        return Err(format!(
+            "{}: PARAM WTMASS = {w}: the deck's masses and densities are read as SI kilograms (allowed: WTMASS 1 or absent, the deck in SI)",
+            deck.place(at)
+        ));
+    }
     let place = |at| deck.place(at);
     // Cards of the subset that a plate fin cannot hold.
     if let Some(b) = deck.bars.values().next() {

@@ -661,6 +661,14 @@ pub(super) fn build(lexed: Lexed) -> Result<BulkDeck, BulkError> {
                 insert(&mut element_at, id, at, &c, |a| *a)?;
                 insert(&mut deck.rbe2, id, r, &c, |r| r.at)?;
             }
+            "PARAM" if c.get(1) == "WTMASS" => {
+                // Still listed as not read; its value kept, for it scales every mass.
+                deck.wtmass = Some((c.real(2, "WTMASS")?, at));
+                deck.unknown.push(UnknownCard {
+                    name: "PARAM".into(),
+                    at,
+                });
+            }
             name => deck.unknown.push(UnknownCard {
                 name: name.to_string(),
                 at,

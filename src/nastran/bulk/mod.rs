@@ -318,6 +318,9 @@ pub struct BulkDeck {
     pub spc: Vec<Spc>,
     /// Cards not read, in deck order.
     pub unknown: Vec<UnknownCard>,
+    /// `PARAM,WTMASS`'s value, where given (a PARAM is otherwise not read; Nastran multiplies
+    /// every mass and density by it).
+    pub wtmass: Option<(f64, Location)>,
     /// Lines skipped for a reason (an INCLUDE in the case control), each naming the file and line.
     pub notes: Vec<String>,
 }
