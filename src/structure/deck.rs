@@ -575,6 +575,89 @@ mod tests {
         }
     }
 
+    /// A fin of two grids and no plates, with the given masses and springs.
+    fn bare(masses: Vec<PointMass>, springs: Vec<Spring>) -> ShellFin {
+        ShellFin {
+            grids: vec![[0.0, 0.0], [0.3, 0.1]],
+            grid_ids: vec![1, 2],
+            quads: Vec::new(),
+            quad_ids: Vec::new(),
+            sections: Vec::new(),
+            masses,
+            springs,
+            fixed: Vec::new(),
+            links: Vec::new(),
+            hinge: None,
+            pitch_spring_nm_per_rad: 0.0,
+            pitch_inertia_kg_m2: 0.0,
+            spline_grids: Vec::new(),
+            planform_origin_m: [0.0, 0.0],
+            n_modes: 1,
+            damping_ratio: 0.0,
+        }
+    }
+
+    /// CONM2 inertia by its definition (MSC Quick Reference Guide: the rotational block
+    /// `[[I11, −I21], [−I21, I22]]` on (R1, R2), I21 = ∫ x y dm) against the kinematics of point
+    /// masses (`w + βx dx + βy dy` at an offset): two masses m/2 at ±(a, a) from a grid have the
+    /// mass matrix of one mass m at the grid with I11 = I22 = I21 = m a²; at ±(a, 0) that of I22
+    /// = m a² alone.
+    #[test]
+    fn conm2_inertia_and_offsets_are_those_of_point_masses() {
+        let (m, a) = (0.7, 0.04);
+        for (d, inertia) in [([a, a], [m * a * a; 3]), ([a, 0.0], [0.0, 0.0, m * a * a])] {
+            let half = |s: f64| PointMass {
+                grid: 0,
+                mass_kg: 0.5 * m,
+                offset_m: [s * d[0], s * d[1]],
+                inertia_kg_m2: [0.0; 3],
+            };
+            let (_, points) = bare(vec![half(1.0), half(-1.0)], Vec::new())
+                .assemble()
+                .unwrap();
+            let one = PointMass {
+                grid: 0,
+                mass_kg: m,
+                offset_m: [0.0, 0.0],
+                inertia_kg_m2: inertia,
+            };
+            let (_, lumped) = bare(vec![one], Vec::new()).assemble().unwrap();
+            assert!(
+                (&points - &lumped).norm_max() < 1e-15,
+                "{d:?}: {points:?} vs {lumped:?}"
+            );
+        }
+    }
+
+    /// CELAS2 by its definition (force k (u1 − u2) on the two components, MSC QRG) with
+    /// Nastran's components in our DOFs (T3 = w, R1 = βy, R2 = −βx): a spring from grid 1's T3
+    /// to grid 2's R2 stores k (w₁ − R2₂)²/2 = k (w₁ + βx₂)²/2.
+    #[test]
+    fn celas2_couples_nastran_components_with_their_signs() {
+        let k = 250.0;
+        let end = |g: usize, c: u8| {
+            let (d, s) = component_dof(c).unwrap();
+            Some((g, d, s))
+        };
+        let (stiffness, _) = bare(
+            Vec::new(),
+            vec![Spring {
+                stiffness: k,
+                ends: [end(0, 3), end(1, 5)],
+            }],
+        )
+        .assemble()
+        .unwrap();
+        let (w1, bx2) = (0, 3 + 1);
+        assert_eq!(stiffness[(w1, w1)], k);
+        assert_eq!(stiffness[(bx2, bx2)], k);
+        assert_eq!(stiffness[(w1, bx2)], k);
+        assert_eq!(stiffness[(bx2, w1)], k);
+        assert_eq!(stiffness.norm_l1(), 4.0 * k);
+        assert_eq!(component_dof(4), Some((2, 1.0)));
+        assert_eq!(component_dof(1), None);
+    }
+
     /// The spline of the grid deflections against the TOML fin's own interpolation (bilinear
     /// w and βx in the element) at the Gauss points of the clamped fin's 6 × 4 panels, per mode
     /// relative to the mode's largest |w| (and largest slope): the two interpolations of the
