@@ -134,11 +134,12 @@ pub fn duty_cycles(dcs: &[f64], name: &str) -> Result<(), String> {
         }
     }
     for &d in dcs {
-        if !(d.is_finite() && (-100.0..=100.0).contains(&d)) {
-            return Err(format!(
-                "{name} {d}: allowed is a duty cycle 0-100 % (negative, down to -100, drives cylinder 2)"
-            ));
-        }
+        crate::pneumatic::DutyCycle::from_percent(d).map_err(|_| {
+            format!(
+                "{name} {d}: allowed is {}",
+                crate::pneumatic::DUTY_CYCLE_ALLOWED
+            )
+        })?;
     }
     Ok(())
 }

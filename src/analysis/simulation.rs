@@ -7,7 +7,7 @@
 
 use std::path::PathBuf;
 
-use crate::limits::{MACH_REASON, MAX_MACH, num, time_steps};
+use crate::limits::time_steps;
 use crate::model::Model;
 use crate::simulate::oscillations::{Oscillation, fin_root_oscillations};
 use crate::simulate::{
@@ -126,21 +126,14 @@ pub fn simulate_model(model: &Model, r: &SimulateRequest) -> Result<SimulateRepo
     let dt = r.time_step_s.unwrap_or(model.analysis.time_step_s);
     time_steps(duration, dt, (n.duration, n.dt)).map_err(refuse)?;
     let v = r.velocity_m_s;
-    let limit = (MAX_MACH * model.flight.atmosphere.speed_of_sound_m_s).floor();
-    if !(v.is_finite() && v > 0.0 && v <= limit) {
-        return Err(refuse(format!(
-            "{} {}: allowed is a velocity > 0 and ≤ {} m/s (Mach {MAX_MACH} at the model's altitude: {MACH_REASON})",
-            n.velocity,
-            num(v),
-            num(limit)
-        )));
-    }
-    if !(dc.is_finite() && (-100.0..=100.0).contains(&dc)) {
-        return Err(refuse(format!(
-            "{} {dc}: allowed is a duty cycle 0-100 % (negative, down to -100, drives cylinder 2)",
-            n.dc
-        )));
-    }
+    super::checks::velocity(n.velocity, v, model).map_err(refuse)?;
+    crate::pneumatic::DutyCycle::from_percent(dc).map_err(|_| {
+        refuse(format!(
+            "{} {dc}: allowed is {}",
+            n.dc,
+            crate::pneumatic::DUTY_CYCLE_ALLOWED
+        ))
+    })?;
     let sys =
         AeroelasticSystem::build(model, Some(0.0)).map_err(|source| SimulateError::System {
             file: model.file.clone(),

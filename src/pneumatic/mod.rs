@@ -11,6 +11,7 @@
 //! * [`orifice`] — Eq 13-14 with a laminar segment at zero flow.
 //! * [`cylinder`] — one cylinder's geometry and gas ODE (isothermal as in the paper, or polytropic).
 //! * [`friction`] — the O-ring friction of Eq 16: regularized, or implicit (Moreau–Jean) Coulomb.
+//! * [`duty`] — the signed duty cycle and the cylinders' numbering (1 nose-up, 2 nose-down).
 //! * [`pwm`] — duty-cycle schedules, valve positions with delays, exact switch instants.
 //! * [`params`] — the parameter set built from the model's [`spec::ActuatorSpec`]
 //!   plus the options beyond the paper (defaults reproduce the paper).
@@ -28,6 +29,7 @@
 
 pub mod actuator;
 pub mod cylinder;
+pub mod duty;
 pub mod friction;
 pub mod orifice;
 pub mod params;
@@ -41,6 +43,7 @@ mod tests;
 
 pub use actuator::{ActuatorState, GasStep, Motion, PneumaticActuator, StepReport, SwitchWindow};
 pub use cylinder::Valve;
+pub use duty::{Cylinder, DUTY_CYCLE_ALLOWED, DutyCycle};
 pub use friction::{
     FrictionLaw, FrictionModel, explicit_sign_moment, implicit_coulomb_moment,
     implicit_regularized_moment,
@@ -76,6 +79,8 @@ pub enum PneumaticError {
     TooManySubsteps { dt_s: f64, max: usize },
     #[error("duty-cycle schedule: {message}")]
     InvalidSchedule { message: String },
+    #[error("duty cycle {dc_percent} % is outside -100 to 100 %")]
+    InvalidDutyCycle { dc_percent: f64 },
     #[error("gas state is not physical ({what} = {value})")]
     UnphysicalState { what: &'static str, value: f64 },
 }

@@ -17,6 +17,7 @@
 
 use super::PneumaticError;
 use super::cylinder::Valve;
+use super::duty::DutyCycle;
 
 /// The duty cycle of one cylinder as a function of time (fractions 0-1, sampled per PWM cycle).
 #[derive(Debug, Clone, PartialEq)]
@@ -79,7 +80,8 @@ impl DutySchedule {
     }
 }
 
-/// The PWM command of both cylinders (index 0 pushes positive pitch, index 1 negative).
+/// The PWM command of both cylinders (index 0: cylinder 1, nose-up; index 1: cylinder 2,
+/// nose-down; [`super::duty`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PwmCommand {
     period_s: f64,
@@ -118,19 +120,17 @@ impl PwmCommand {
         })
     }
 
-    /// A signed step command: `dc > 0` drives cylinder 0 (positive pitch) at `dc`, `dc < 0`
-    /// cylinder 1 at `|dc|`; the other cylinder vents throughout.
+    /// A signed step command (a [`DutyCycle`] fraction): `dc > 0` drives cylinder 1 (index 0,
+    /// nose-up) at `dc`, `dc < 0` cylinder 2 (index 1) at `|dc|`; the other vents throughout.
     pub fn signed_step(
         period_s: f64,
         dc: f64,
         opening_delay_s: f64,
         closing_delay_s: f64,
     ) -> Result<Self, PneumaticError> {
-        let duty = if dc >= 0.0 {
-            [DutySchedule::Constant(dc), DutySchedule::Constant(0.0)]
-        } else {
-            [DutySchedule::Constant(0.0), DutySchedule::Constant(-dc)]
-        };
+        let duty = DutyCycle::from_fraction(dc)?
+            .per_cylinder()
+            .map(DutySchedule::Constant);
         Self::new(period_s, duty, opening_delay_s, closing_delay_s)
     }
 

@@ -179,7 +179,7 @@ pub fn setup(
         }
     }
     if let DutyCommand::Step(dc) = command
-        && !(dc.is_finite() && dc.abs() <= 1.0)
+        && crate::pneumatic::DutyCycle::from_fraction(*dc).is_err()
     {
         return Err(SimulationError::InvalidDutyCycle {
             dc_percent: 100.0 * dc,
