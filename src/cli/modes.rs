@@ -82,10 +82,10 @@ pub fn run(a: Args) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&r)?);
     } else {
         print_modes(&model.name, &r.modes);
-        if let (Some(l), Some(BuiltStructure::Missile(m))) = (r.missile, &r.structure) {
+        if let Some(l) = r.missile {
             println!(
                 "  half model ({} DOFs): {:.3} kg, centre of mass at {:.4} m, pitch inertia {:.4} kg·m²; hinge at {:.4} m, actuator backup at {:.4} m",
-                m.n_dofs,
+                l.n_dofs,
                 l.half_model_mass_kg,
                 l.center_of_mass_station_m,
                 l.half_model_pitch_inertia_kg_m2,
@@ -130,7 +130,7 @@ pub fn write_modes(dir: &std::path::Path, structure: &BuiltStructure) -> Result<
         s.push(row);
     }
     s.write_csv(&dir.join("mode_shapes.csv"))?;
-    if let BuiltStructure::Missile(m) = structure {
+    if let Some((stations, w)) = structure.body_shapes() {
         // The body's deflection at its nodes (mode_shapes.csv holds the movable fin's).
         let mut cols = vec!["x_m".to_string()];
         cols.extend(modes.iter().map(|m| format!("mode{}_w_m", m.number)));
@@ -138,8 +138,7 @@ pub fn write_modes(dir: &std::path::Path, structure: &BuiltStructure) -> Result<
             columns: cols,
             rows: Vec::new(),
         };
-        let w: Vec<Vec<f64>> = (0..modes.len()).map(|j| m.body.nodal_w(j)).collect();
-        for (node, &x) in m.body.nodes().iter().enumerate() {
+        for (node, &x) in stations.iter().enumerate() {
             let mut row = vec![x];
             row.extend(w.iter().map(|wj| wj[node]));
             b.push(row);

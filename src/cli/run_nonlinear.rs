@@ -9,13 +9,14 @@ use std::path::Path;
 use anyhow::Result;
 use indicatif::ProgressBar;
 use pneuflutter::analysis::equivalent::{EquivalentPoint, Spring, equivalent_boundary};
+use pneuflutter::analysis::simulation::{SimulateNames, SimulateRequest, simulate_model};
 use pneuflutter::boundary::floquet::{
     FloquetBoundary, FloquetOptions, FloquetProtocol, floquet_boundary,
 };
 use pneuflutter::boundary::sweep_duty_cycles;
 use pneuflutter::model::Model;
 use pneuflutter::report::{Plot, Table};
-use pneuflutter::simulate::{DutyCommand, SimulationOptions, options_for_model, simulate};
+use pneuflutter::simulate::{SimulationOptions, options_for_model};
 use pneuflutter::system::AeroelasticSystem;
 
 /// Duty cycles of the main job's boundary, percent.
@@ -149,14 +150,20 @@ pub fn nonlinear_section(
     let mut dcs = vec![20.0, model_dc];
     dcs.dedup();
     for dc in dcs {
-        let Ok(r) = simulate(
-            &sys,
-            reference,
-            &DutyCommand::Step(dc / 100.0),
-            simulation.clone(),
-        ) else {
+        // The library's simulation: a missile's report adds its fin-root oscillations.
+        let request = SimulateRequest {
+            velocity_m_s: reference,
+            dc_percent: Some(dc),
+            schedules: None,
+            duration_s: Some(simulation.duration_s),
+            time_step_s: Some(simulation.time_step_s),
+            friction: false,
+            names: SimulateNames::FLAGS,
+        };
+        let Ok(report) = simulate_model(model, &request) else {
             continue;
         };
+        let r = &report.result;
         let h = &r.history;
         pitch = pitch.line(
             &format!("DC {dc:.0} %"),
@@ -167,13 +174,7 @@ pub fn nonlinear_section(
                 .collect(),
         );
         let s = &r.summary;
-        let oscillations = matches!(
-            sys.structure,
-            pneuflutter::system::BuiltStructure::Missile(_)
-        )
-        .then(|| {
-            pneuflutter::simulate::oscillations::fin_root_oscillations(h, act.pwm_frequency_hz)
-        });
+        let oscillations = report.missile.map(|m| m.oscillations);
         step_responses.push(StepResponse {
             oscillations,
             dc_percent: dc,

@@ -94,6 +94,8 @@ pub struct MissileLayout {
     pub half_model_mass_kg: f64,
     /// Pitch inertia of the half model about its centre of mass (rigid), kg·m².
     pub half_model_pitch_inertia_kg_m2: f64,
+    /// Degrees of freedom of the half model's finite elements after the constraints.
+    pub n_dofs: usize,
 }
 
 /// The missile's modes with the shapes aerodynamics needs.
@@ -447,6 +449,7 @@ impl MissileStructure {
                 center_of_mass_station_m: x_cg,
                 half_model_mass_kg: mass,
                 half_model_pitch_inertia_kg_m2: pitch_inertia,
+                n_dofs: t.n_reduced(),
             },
             n_dofs: t.n_reduced(),
             body_heave,

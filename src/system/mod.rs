@@ -640,6 +640,16 @@ impl BuiltStructure {
             w: (0..n).map(|j| shapes.nodal_w(j)).collect(),
         }
     }
+
+    /// A missile's body: its node stations (m from the nose) and each mode's deflection there;
+    /// `None` for a structure without a body.
+    pub fn body_shapes(&self) -> Option<(Vec<f64>, Vec<Vec<f64>>)> {
+        let Self::Missile(m) = self else {
+            return None;
+        };
+        let w = (0..m.modal.n_modes()).map(|j| m.body.nodal_w(j)).collect();
+        Some((m.body.nodes().to_vec(), w))
+    }
 }
 
 #[cfg(test)]
