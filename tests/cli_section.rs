@@ -472,3 +472,73 @@ fn run_on_an_exported_modal_model_adds_the_nonlinear_boundary() {
         "{md}"
     );
 }
+
+/// `export` on a tabulated model (the modal section: the Hodges & Pierce typical section's
+/// matrices and its Theodorsen `Q(ik)` as a one-Mach `.qtab`): its matrices and its own tables
+/// as OP4 (MHH, BHH, KHH, QHH, the lag-state A, B, C) and as CSV with a `.qtab`, each with a
+/// `modal_model.toml` that reads them back; p-k on either equals p-k on the model to the bit
+/// (the same modes, the same tables), the Hodges & Pierce flutter speed (218.39 m/s, above)
+/// within 1e-4.
+#[test]
+fn export_of_a_tabulated_model_reads_back_to_the_same_flutter_point() {
+    let original = json(&[
+        "flutter",
+        &example("modal_section.toml"),
+        "--method",
+        "pk",
+        "--json",
+    ]);
+    for format in ["op4", "csv"] {
+        let dir = scratch(&format!("export_section_{format}"));
+        let d = dir.to_str().unwrap();
+        succeed(&[
+            "export",
+            &example("modal_section.toml"),
+            "--velocity",
+            "200",
+            "--format",
+            format,
+            "--out",
+            d,
+        ]);
+        let modal = dir.join("modal_model.toml");
+        let back = json(&[
+            "flutter",
+            modal.to_str().unwrap(),
+            "--method",
+            "pk",
+            "--json",
+        ]);
+        assert_eq!(back["flutter"], original["flutter"], "{format}");
+        let u = back["flutter"][0]["velocity_m_s"].as_f64().unwrap();
+        assert!((u - 218.3915).abs() < 1e-4 * 218.3915, "{format}: {u}");
+        let index: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("index.json")).unwrap())
+                .unwrap();
+        assert!(index["metadata"]["piston_theory"].is_null(), "{index}");
+        assert!(
+            index["metadata"]["aero_states"].as_u64().unwrap() > 0,
+            "{index}"
+        );
+    }
+    // Piston-theory options do not apply to tabulated aerodynamics.
+    let out = common::bin()
+        .args([
+            "export",
+            &example("modal_section.toml"),
+            "--velocity",
+            "200",
+            "--table-velocities",
+            "200,250",
+            "--out",
+        ])
+        .arg(scratch("export_section_refused"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--table-velocities: the model's aerodynamics are tabulated"),
+        "{err}"
+    );
+}

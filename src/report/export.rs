@@ -253,8 +253,7 @@ pub fn modal_model_toml(f: &ModalModelFile) -> String {
          [model]\nname = {name}\ndescription = {desc}\n\n\
          [structure.modal]\nmode_names = [{names}]\nmass = {m}\ndamping = {b}\nstiffness = {k}\n\
          structural_damping_g = 0.0\n\
-         # relative fin-root pitch, rad per unit generalized coordinate (actuator coupling)\n\
-         hinge_pitch = [{hinge}]\n\n\
+         {hinge}\n\
          [aerodynamics]\ntheory = \"tabulated\"\n{qq}\nreference_semichord_m = {semi:e}\n\n\
          [flight]\naltitude_m = {alt:e}\n{vel}\n\
          {act}\
@@ -274,12 +273,18 @@ pub fn modal_model_toml(f: &ModalModelFile) -> String {
         vmin = f.velocity_min_m_s,
         vmax = f.velocity_max_m_s,
         np = f.velocity_points,
-        hinge = f
-            .hinge_pitch
-            .iter()
-            .map(|v| format!("{v:e}"))
-            .collect::<Vec<_>>()
-            .join(", "),
+        hinge = if f.hinge_pitch.iter().all(|&v| v == 0.0) {
+            "# no hinge_pitch: the model has no actuator coupling\n".to_string()
+        } else {
+            format!(
+                "# relative fin-root pitch, rad per unit generalized coordinate (actuator coupling)\nhinge_pitch = [{}]\n",
+                f.hinge_pitch
+                    .iter()
+                    .map(|v| format!("{v:e}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        },
         vel = f
             .velocity_m_s
             .map_or(String::new(), |v| format!("velocity_m_s = {v:e}\n")),

@@ -140,7 +140,8 @@ struct Metadata<'a> {
     dynamic_pressure_pa: f64,
     density_kg_m3: f64,
     reference_semichord_m: f64,
-    piston_theory: crate::aero::piston::PistonTheory,
+    /// The piston theory of a piston-theory model (`None`: the model's tabulated `Q(ik)`).
+    piston_theory: Option<crate::aero::piston::PistonTheory>,
     pitch_stiffness_nm_per_rad: f64,
     time_step_s: f64,
     modes: &'a [crate::structure::modal::Mode],
@@ -148,6 +149,8 @@ struct Metadata<'a> {
     input: &'static str,
     outputs: &'static str,
     equations: &'static str,
+    /// The aerodynamics' states after the structure's (lag states of a tabulated model).
+    aero_states: usize,
     /// The modal model of the exported modes with `Q(ik)` at this Mach, and its table.
     modal_model: &'static str,
     q_table: &'static str,
@@ -178,12 +181,6 @@ pub fn export(model: &Model, r: &ExportRequest) -> Result<ExportSummary, ExportE
         crate::analysis::checks::velocity(n.table_velocities, u, model).map_err(refuse)?;
     }
     let sound = model.flight.atmosphere.speed_of_sound_m_s;
-    if !(r.velocity_m_s.is_finite() && r.velocity_m_s > sound) {
-        return Err(refuse(format!(
-            "{} {}: allowed is a supersonic velocity above {sound:.1} m/s at {} m (piston theory needs M > 1)",
-            n.velocity, r.velocity_m_s, model.flight.altitude_m
-        )));
-    }
     let dt = r.time_step_s.unwrap_or(model.analysis.time_step_s);
     if !(dt.is_finite() && dt > 0.0) {
         return Err(refuse(format!(
@@ -196,11 +193,44 @@ pub fn export(model: &Model, r: &ExportRequest) -> Result<ExportSummary, ExportE
             "{}: cannot build the aeroelastic system",
             model.file.display()
         )))?;
-    let (ss, aero) = sys.state_space_at(r.velocity_m_s)?;
+    let piston_theory = sys.piston_theory();
+    // Piston theory at the export velocity; a tabulated model (Theodorsen, a `.qtab`, strip
+    // theory) exports its own tables and the lag-state system of Eq 4-5 in Eq 9.
+    let (ss, piston) = match piston_theory {
+        Some(_) => {
+            if !(r.velocity_m_s.is_finite() && r.velocity_m_s > sound) {
+                return Err(refuse(format!(
+                    "{} {}: allowed is a supersonic velocity above {sound:.1} m/s at {} m (piston theory needs M > 1)",
+                    n.velocity, r.velocity_m_s, model.flight.altitude_m
+                )));
+            }
+            let (ss, aero) = sys.state_space_at(r.velocity_m_s)?;
+            (ss, Some(aero))
+        }
+        None => {
+            if r.table_velocities_m_s.is_some() {
+                return Err(refuse(format!(
+                    "{}: the model's aerodynamics are tabulated already (its own tables are exported); allowed with a piston-theory model",
+                    n.table_velocities
+                )));
+            }
+            (sys.time_state_space(r.velocity_m_s)?, None)
+        }
+    };
+    let model_tables = match &sys.aero {
+        crate::system::SystemAero::Rational { tables, .. } => Some(tables),
+        crate::system::SystemAero::Piston { .. } => None,
+    };
+    let reference_semichord_m = match (&piston, model_tables) {
+        (Some(aero), _) => aero.q.reference_semichord_m,
+        (None, Some(t)) => t.reference_semichord_m(),
+        (None, None) => unreachable!("a system without piston theory has tables"),
+    };
     let d = discretize(&ss.a, &ss.b, dt).map_err(failed("discretizing the state space"))?;
     let (mach, fp) = sys.flight_point(r.velocity_m_s);
     let m = sys.modal();
     let pitch_row = Mat::from_fn(m.n_modes(), 1, |i, _| m.relative_pitch[i]);
+    let aero_states = ss.a.nrows() - 2 * m.n_modes();
     let meta = Metadata {
         model: &model.name,
         altitude_m: model.flight.altitude_m,
@@ -208,24 +238,28 @@ pub fn export(model: &Model, r: &ExportRequest) -> Result<ExportSummary, ExportE
         mach,
         dynamic_pressure_pa: fp.dynamic_pressure_pa,
         density_kg_m3: model.flight.atmosphere.density_kg_m3,
-        reference_semichord_m: aero.q.reference_semichord_m,
-        piston_theory: sys.piston_theory().ok_or_else(|| {
-            refuse(format!(
-                "{}: export needs piston-theory aerodynamics",
-                model.file.display()
-            ))
-        })?,
+        reference_semichord_m,
+        piston_theory,
         pitch_stiffness_nm_per_rad: sys.pitch_stiffness_nm_per_rad,
         time_step_s: dt,
         modes: &m.modes,
-        state_layout: "x = [xi_1..xi_n, dxi_1/dt..dxi_n/dt] (modal coordinates and rates)",
+        state_layout: if piston.is_some() {
+            "x = [xi_1..xi_n, dxi_1/dt..dxi_n/dt] (modal coordinates and rates)"
+        } else {
+            "x = [xi_1..xi_n, dxi_1/dt..dxi_n/dt, lag states] (modal coordinates, rates, and the rational approximation's aerodynamic lag states, aero_states of them)"
+        },
         input: "u = actuator hinge moment, N·m (equal and opposite on fin hinge and backup structure)",
         outputs: "y = [relative fin-root pitch, rad; pitch rate, rad/s]",
-        equations: "Mn xi'' + (Bn - q b/U QI) xi' + (Kn - q QR) xi = r M_p (Eq 8); x' = A x + B u, y = C x (Eq 9); x[k+1] = Phi x[k] + Gamma u[k] (Eq 10, zero-order hold)",
+        equations: if piston.is_some() {
+            "Mn xi'' + (Bn - q b/U QI) xi' + (Kn - q QR) xi = r M_p (Eq 8); x' = A x + B u, y = C x (Eq 9); x[k+1] = Phi x[k] + Gamma u[k] (Eq 10, zero-order hold)"
+        } else {
+            "Q(ik) ≈ A0 + ik A1 + (ik)² A2 + Σ lag terms (Eq 4-5) in Mn xi'' + Bn xi' + Kn xi = q Q xi + r M_p; x' = A x + B u, y = C x (Eq 9); x[k+1] = Phi x[k] + Gamma u[k] (Eq 10, zero-order hold)"
+        },
+        aero_states,
         modal_model: MODAL_MODEL,
         q_table: Q_TABLE,
     };
-    let list = [
+    let mut list = vec![
         Exported {
             name: "Mn",
             description: "generalized mass (kg·m² per unit coordinate²)".into(),
@@ -240,16 +274,6 @@ pub fn export(model: &Model, r: &ExportRequest) -> Result<ExportSummary, ExportE
             name: "Kn",
             description: "generalized stiffness".into(),
             matrix: &m.stiffness,
-        },
-        Exported {
-            name: "QR",
-            description: "piston-theory Q^R at this Mach (per Pa of dynamic pressure), Eq 6".into(),
-            matrix: &aero.q.real,
-        },
-        Exported {
-            name: "QI",
-            description: "piston-theory Q^I at this Mach (k = 1), Eq 6".into(),
-            matrix: &aero.q.imag,
         },
         Exported {
             name: "r",
@@ -284,14 +308,35 @@ pub fn export(model: &Model, r: &ExportRequest) -> Result<ExportSummary, ExportE
             matrix: &d.gamma,
         },
     ];
+    if let Some(aero) = &piston {
+        list.splice(
+            3..3,
+            [
+                Exported {
+                    name: "QR",
+                    description:
+                        "piston-theory Q^R at this Mach (per Pa of dynamic pressure), Eq 6".into(),
+                    matrix: &aero.q.real,
+                },
+                Exported {
+                    name: "QI",
+                    description: "piston-theory Q^I at this Mach (k = 1), Eq 6".into(),
+                    matrix: &aero.q.imag,
+                },
+            ],
+        );
+    }
     // Piston theory is linear in k, so any grid from k = 0 reproduces it exactly.
     let ks: Vec<f64> = (0..=8).map(|i| 0.25 * f64::from(i)).collect();
-    let tables = match &r.table_velocities_m_s {
-        None => MachTables::new(vec![
+    let tables = match (&r.table_velocities_m_s, &piston) {
+        (_, None) => Ok(model_tables
+            .expect("a system without piston theory has tables")
+            .clone()),
+        (None, Some(aero)) => MachTables::new(vec![
             TabulatedQ::from_piston(&aero.q, mach, ks)
                 .map_err(failed("tabulating the piston-theory Q(ik)"))?,
         ]),
-        Some(us) => {
+        (Some(us), Some(_)) => {
             if us.iter().any(|u| !u.is_finite()) || us.windows(2).any(|w| w[1] <= w[0]) {
                 return Err(refuse(format!(
                     "{}: allowed is an increasing list of velocities, m/s",
@@ -317,26 +362,34 @@ pub fn export(model: &Model, r: &ExportRequest) -> Result<ExportSummary, ExportE
         }
     }
     .map_err(failed("collecting the Mach tables"))?;
-    let header = match &r.table_velocities_m_s {
-        None => format!(
-            "# Piston-theory Q(ik) = Q^R + ik Q^I of {} ({:?}) at Mach {mach} (U = {} m/s, {} m),\n# written by `pneuflutter export`; per Pa of dynamic pressure, exported modes.\n",
-            model.name, meta.piston_theory, r.velocity_m_s, model.flight.altitude_m
-        ),
-        Some(us) => format!(
-            "# Piston-theory Q(ik) = Q^R + ik Q^I of {} ({:?}) at Mach {:?} (U = {us:?} m/s, {} m),\n# written by `pneuflutter export`; per Pa of dynamic pressure, exported modes.\n",
+    let header = match (&r.table_velocities_m_s, piston_theory) {
+        (_, None) => format!(
+            "# The tabulated Q(ik) of {} at Mach {:?} ({} m), written by `pneuflutter export`;\n# per Pa of dynamic pressure, exported modes.\n",
             model.name,
-            meta.piston_theory,
+            tables.machs(),
+            model.flight.altitude_m
+        ),
+        (None, Some(theory)) => format!(
+            "# Piston-theory Q(ik) = Q^R + ik Q^I of {} ({theory:?}) at Mach {mach} (U = {} m/s, {} m),\n# written by `pneuflutter export`; per Pa of dynamic pressure, exported modes.\n",
+            model.name, r.velocity_m_s, model.flight.altitude_m
+        ),
+        (Some(us), Some(theory)) => format!(
+            "# Piston-theory Q(ik) = Q^R + ik Q^I of {} ({theory:?}) at Mach {:?} (U = {us:?} m/s, {} m),\n# written by `pneuflutter export`; per Pa of dynamic pressure, exported modes.\n",
+            model.name,
             tables.machs(),
             model.flight.altitude_m
         ),
     };
-    let mach_note = if r.table_velocities_m_s.is_none() {
-        "frozen at the export Mach (fixed Mach: flutter found with it is at that Mach, not at the match point)".to_string()
-    } else {
-        format!(
+    let mach_note = match (&r.table_velocities_m_s, piston_theory) {
+        (_, None) => format!(
+            "the model's own tables at Mach {:?}",
+            tables.machs()
+        ),
+        (None, Some(_)) => "frozen at the export Mach (fixed Mach: flutter found with it is at that Mach, not at the match point)".to_string(),
+        (Some(_), Some(_)) => format!(
             "piston theory at Mach {:?}, interpolated linearly in Mach to the flight Mach (refused outside)",
             tables.machs()
-        )
+        ),
     };
     // QHH as Nastran writes it: n rows, n columns per (Mach, k) pair, Mach blocks, k increasing.
     let n = m.n_modes();
@@ -348,7 +401,11 @@ pub fn export(model: &Model, r: &ExportRequest) -> Result<ExportSummary, ExportE
     let op4 = match r.format {
         ExportFormat::Csv => {
             write_export(&r.out, &meta, &list)?;
-            let text = if r.table_velocities_m_s.is_none() {
+            let single = match piston {
+                Some(_) => r.table_velocities_m_s.is_none(),
+                None => tables.tables().len() == 1,
+            };
+            let text = if single {
                 tables.tables()[0].to_text()
             } else {
                 tables.to_text()
@@ -414,8 +471,15 @@ pub fn export(model: &Model, r: &ExportRequest) -> Result<ExportSummary, ExportE
     };
     let names: Vec<String> = m.modes.iter().map(|md| md.description.clone()).collect();
     let description = format!(
-        "{} exported at U = {} m/s, Mach {mach:.6}, hinge spring {} N·m/rad: modal model with piston theory frozen at that Mach",
-        model.name, r.velocity_m_s, sys.pitch_stiffness_nm_per_rad
+        "{} exported at U = {} m/s, Mach {mach:.6}, hinge spring {} N·m/rad: modal model with {}",
+        model.name,
+        r.velocity_m_s,
+        sys.pitch_stiffness_nm_per_rad,
+        if piston.is_some() {
+            "piston theory frozen at that Mach"
+        } else {
+            "the model's tabulated aerodynamics"
+        }
     );
     let an = &model.analysis;
     let q_source = if op4.is_some() {
@@ -433,7 +497,7 @@ pub fn export(model: &Model, r: &ExportRequest) -> Result<ExportSummary, ExportE
         q_table: q_source,
         op4,
         mach_note: &mach_note,
-        reference_semichord_m: aero.q.reference_semichord_m,
+        reference_semichord_m,
         altitude_m: model.flight.altitude_m,
         // Several Mach tables: the sweep is the tabulated range (the analyses refuse outside).
         velocity_min_m_s: r
