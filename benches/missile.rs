@@ -30,7 +30,7 @@ fn case(file: &str, label: &'static str, velocity_m_s: f64, dc: f64) -> Case {
         label,
         sys,
         velocity_m_s,
-        command: DutyCommand::Step(dc),
+        command: DutyCommand::step(dc).expect("a duty cycle in -1 to 1"),
         options: SimulationOptions {
             duration_s: 1.0,
             time_step_s: 1e-4,

@@ -41,7 +41,7 @@ fn bench(c: &mut Criterion) {
     )))
     .expect("the shipped example is valid");
     let sys = AeroelasticSystem::build(&model, Some(0.0)).expect("modes");
-    let cmd = DutyCommand::Step(0.4);
+    let cmd = DutyCommand::step(0.4).expect("a duty cycle in -1 to 1");
     // The model's pneumatic options (its laminar band), a 0.5 s run at the paper's Δt.
     let options = SimulationOptions {
         duration_s: 0.5,
@@ -88,7 +88,7 @@ fn bench(c: &mut Criterion) {
 
 /// One PWM cycle per model size (see the module doc).
 fn per_step(c: &mut Criterion) {
-    let cmd = DutyCommand::Step(0.4);
+    let cmd = DutyCommand::step(0.4).expect("a duty cycle in -1 to 1");
     let mut g = c.benchmark_group("per step");
     let mut timing = Vec::new();
     for modes in fin::SIZES {

@@ -82,7 +82,13 @@ fn the_vented_equilibrium_jacobian_gives_the_floquet_multipliers_of_the_exact_ma
                 ..base.clone()
             };
             let n2 = vented_jacobian(&sys, u, &opts).expect("Jacobian").nrows() - 2;
-            let mut sim = setup(&sys, u, &DutyCommand::Step(0.0), opts).expect("set-up");
+            let mut sim = setup(
+                &sys,
+                u,
+                &DutyCommand::step(0.0).expect("a duty cycle in -1 to 1"),
+                opts,
+            )
+            .expect("set-up");
             let gas0 = sim.actuator().initial_state(0.0).unwrap();
             let mut x0 = vec![0.0; n2];
             x0.extend_from_slice(&gas0.gas_mass_kg);

@@ -34,7 +34,13 @@ fn the_gas_step_tangent_equals_central_differences_of_the_gas_step() {
     let (sys, options) = clamped_fin();
     let spec = sys.model.actuator.expect("actuator");
     // The coupled simulation's actuator without friction (the paper's set-up).
-    let act = actuator_for(&spec, options.pneumatic, &DutyCommand::Step(0.4), false).expect("ok");
+    let act = actuator_for(
+        &spec,
+        options.pneumatic,
+        &DutyCommand::step(0.4).expect("a duty cycle in -1 to 1"),
+        false,
+    )
+    .expect("ok");
     assert!(act.has_tangent());
     let period = act.params().pwm_period_s();
     let p_s = act.params().supply_pressure_pa;
@@ -117,7 +123,7 @@ fn the_tangent_run_reproduces_the_run_bit_for_bit() {
         let mut sim = setup(
             &sys,
             u,
-            &DutyCommand::Step(0.4),
+            &DutyCommand::step(0.4).expect("a duty cycle in -1 to 1"),
             SimulationOptions {
                 duration_s: 0.3,
                 ..options.clone()
@@ -164,7 +170,13 @@ fn exact_monodromy_multipliers_equal_the_finite_difference_ones_near_the_boundar
     };
     let point = floquet_at(&sys, 0.4, 540.0, &options, &fd_opts).expect("orbit");
     let period = 1.0 / sys.model.actuator.expect("actuator").pwm_frequency_hz;
-    let mut sim = setup(&sys, 540.0, &DutyCommand::Step(0.4), options).expect("set-up");
+    let mut sim = setup(
+        &sys,
+        540.0,
+        &DutyCommand::step(0.4).expect("a duty cycle in -1 to 1"),
+        options,
+    )
+    .expect("set-up");
     sim.restart_from(point.orbit_state.clone(), point.orbit_gas, period)
         .expect("ok");
     let exact = sim
@@ -255,7 +267,7 @@ fn the_tangent_follows_two_corrector_passes_and_delayed_valves() {
         let mut sim = setup(
             &sys,
             500.0,
-            &DutyCommand::Step(0.4),
+            &DutyCommand::step(0.4).expect("a duty cycle in -1 to 1"),
             SimulationOptions {
                 duration_s: 0.3,
                 ..o
@@ -335,7 +347,13 @@ fn with_friction_the_tangent_run_is_the_run_and_its_jacobian_the_central_differe
         ..options
     };
     let period = 1.0 / sys.model.actuator.expect("actuator").pwm_frequency_hz;
-    let mut sim = setup(&sys, 800.0, &DutyCommand::Step(0.4), options).expect("set-up");
+    let mut sim = setup(
+        &sys,
+        800.0,
+        &DutyCommand::step(0.4).expect("a duty cycle in -1 to 1"),
+        options,
+    )
+    .expect("set-up");
     assert!(sim.has_tangent());
     let warm = sim.run().expect("runs");
     sim.restart_from(warm.final_state.clone(), warm.final_gas, period)

@@ -33,7 +33,13 @@ fn run(u: f64, dc: f64, dt: f64, duration: f64, friction: bool) -> SimulationRes
         friction,
         ..base()
     };
-    simulate(system(), u, &DutyCommand::Step(dc), o).expect("simulation runs")
+    simulate(
+        system(),
+        u,
+        &DutyCommand::step(dc).expect("a duty cycle in -1 to 1"),
+        o,
+    )
+    .expect("simulation runs")
 }
 
 /// Classical RK4 of `x' = A x + b M` with constant M, `steps` steps of `h`.
@@ -138,7 +144,13 @@ fn coupled_run_agrees_with_an_independent_fine_rk4_of_the_structure_and_gas_odes
         duration_s: dur,
         ..base()
     };
-    let mut sim = setup(sys, u, &DutyCommand::Step(dc), o).expect("set up");
+    let mut sim = setup(
+        sys,
+        u,
+        &DutyCommand::step(dc).expect("a duty cycle in -1 to 1"),
+        o,
+    )
+    .expect("set up");
     let act = sim.actuator().clone();
     let st = sim.stepper().clone();
     let r = sim.run().expect("runs");
@@ -226,7 +238,13 @@ fn corrector_passes_converge() {
             corrections,
             ..base()
         };
-        simulate(system(), 500.0, &DutyCommand::Step(0.4), o).expect("runs")
+        simulate(
+            system(),
+            500.0,
+            &DutyCommand::step(0.4).expect("a duty cycle in -1 to 1"),
+            o,
+        )
+        .expect("runs")
     };
     let (r1, r2, r3) = (with(1), with(2), with(3));
     let (d12, d23) = (
@@ -339,28 +357,56 @@ fn bad_inputs_are_rejected_with_what_is_allowed() {
     let o = base;
     let err =
         |r: Result<_, pneuflutter::simulate::SimulationError>| r.expect_err("rejected").to_string();
-    let e = err(setup(sys, 250.0, &DutyCommand::Step(0.4), o()).map(|_| ()));
+    let e = err(setup(
+        sys,
+        250.0,
+        &DutyCommand::step(0.4).expect("a duty cycle in -1 to 1"),
+        o(),
+    )
+    .map(|_| ()));
     assert!(e.contains("not supersonic"), "{e}");
-    let e = err(setup(sys, 500.0, &DutyCommand::Step(1.4), o()).map(|_| ()));
-    assert!(e.contains("outside"), "{e}");
+    // A duty cycle outside -1 to 1 cannot be built: the command's type holds a checked one.
+    let e = DutyCommand::step(1.4).expect_err("rejected").to_string();
+    assert!(e.contains("outside -100 to 100 %"), "{e}");
     let big = SimulationOptions {
         time_step_s: 1e-3,
         ..o()
     };
-    let e = err(setup(sys, 500.0, &DutyCommand::Step(0.4), big).map(|_| ()));
+    let e = err(setup(
+        sys,
+        500.0,
+        &DutyCommand::step(0.4).expect("a duty cycle in -1 to 1"),
+        big,
+    )
+    .map(|_| ()));
     assert!(e.contains("mode 5"), "{e}");
     let neg = SimulationOptions {
         duration_s: -1.0,
         ..o()
     };
-    assert!(err(setup(sys, 500.0, &DutyCommand::Step(0.4), neg).map(|_| ())).contains("duration"));
+    assert!(
+        err(setup(
+            sys,
+            500.0,
+            &DutyCommand::step(0.4).expect("a duty cycle in -1 to 1"),
+            neg
+        )
+        .map(|_| ()))
+        .contains("duration")
+    );
     let mut m = sys.model.clone();
     m.actuator = None;
     let bare = AeroelasticSystem {
         model: m,
         ..sys.clone()
     };
-    let e = err(setup(&bare, 500.0, &DutyCommand::Step(0.4), o()).map(|_| ()));
+    let e = err(setup(
+        &bare,
+        500.0,
+        &DutyCommand::step(0.4).expect("a duty cycle in -1 to 1"),
+        o(),
+    )
+    .map(|_| ()));
     assert!(e.contains("[actuator]"), "{e}");
 }
 
@@ -392,7 +438,13 @@ fn calibrated_fin_reproduces_the_paper_figures_2_to_4() {
 #[ignore = "timing report, run with --ignored --nocapture"]
 fn report_cost_of_a_half_second_run() {
     let o = base();
-    let mut sim = setup(system(), 500.0, &DutyCommand::Step(0.4), o).expect("set up");
+    let mut sim = setup(
+        system(),
+        500.0,
+        &DutyCommand::step(0.4).expect("a duty cycle in -1 to 1"),
+        o,
+    )
+    .expect("set up");
     let _ = sim.clone().run().expect("warm-up");
     let t = std::time::Instant::now();
     let reps = 20;

@@ -51,7 +51,13 @@ fn the_tangent_run_allocates_nothing_per_step() {
         time_step_s: 0.7e-4,
         ..options_for_model(&model)
     };
-    let mut sim = setup(&sys, 540.0, &DutyCommand::Step(0.4), options).expect("set-up");
+    let mut sim = setup(
+        &sys,
+        540.0,
+        &DutyCommand::step(0.4).expect("a duty cycle in -1 to 1"),
+        options,
+    )
+    .expect("set-up");
     let warm = sim.run().expect("runs");
     let count = |cycles: f64| {
         let mut s = sim.clone();

@@ -86,7 +86,12 @@ pub fn equivalent_boundary(
     velocities_m_s: &[f64],
 ) -> Result<Vec<EquivalentPoint>, EquivalentError> {
     let n = options.pneumatic.polytropic_exponent;
-    let r = simulate(sys, velocity_m_s, &DutyCommand::Step(dc), options)?;
+    let r = simulate(
+        sys,
+        velocity_m_s,
+        &DutyCommand::step(dc).map_err(crate::simulate::SimulationError::from)?,
+        options,
+    )?;
     if r.stop.stopped() || r.summary.response == crate::simulate::Response::Diverging {
         return Err(EquivalentError::NotSteady {
             velocity_m_s,

@@ -127,7 +127,7 @@ pub fn simulate_model(model: &Model, r: &SimulateRequest) -> Result<SimulateRepo
     time_steps(duration, dt, (n.duration, n.dt)).map_err(refuse)?;
     let v = r.velocity_m_s;
     super::checks::velocity(n.velocity, v, model).map_err(refuse)?;
-    crate::pneumatic::DutyCycle::from_percent(dc).map_err(|_| {
+    let duty = crate::pneumatic::DutyCycle::from_percent(dc).map_err(|_| {
         refuse(format!(
             "{} {dc}: allowed is {}",
             n.dc,
@@ -147,7 +147,7 @@ pub fn simulate_model(model: &Model, r: &SimulateRequest) -> Result<SimulateRepo
     };
     let command = match &r.schedules {
         Some(s) => DutyCommand::Schedules(s.clone()),
-        None => DutyCommand::Step(dc / 100.0),
+        None => DutyCommand::Step(duty),
     };
     let result = simulate(&sys, v, &command, options).map_err(SimulateError::Run)?;
     let missile = missile_response(&sys, &result);

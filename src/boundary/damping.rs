@@ -126,7 +126,7 @@ pub fn perturbation_damping(
         )));
     }
     let period = 1.0 / sys.model.actuator.map_or(f64::NAN, |a| a.pwm_frequency_hz);
-    let cmd = DutyCommand::Step(dc);
+    let cmd = DutyCommand::step(dc).map_err(crate::simulate::SimulationError::from)?;
     // The run up to the first PWM cycle boundary of the window, then the reference and the
     // perturbed continuations from its end state (a constant DC is PWM-periodic from t = 0, so
     // a continuation from a cycle boundary is the same trajectory): the difference starts at

@@ -60,7 +60,12 @@ pub fn vented_jacobian(
         friction: false,
         ..simulation.clone()
     };
-    let coupled = setup(sys, u, &DutyCommand::Step(0.0), options)?;
+    let coupled = setup(
+        sys,
+        u,
+        &DutyCommand::step(0.0).map_err(crate::simulate::SimulationError::from)?,
+        options,
+    )?;
     let act = coupled.actuator();
     let ss = sys.time_state_space(u)?;
     let n2 = ss.a.nrows();

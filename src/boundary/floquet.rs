@@ -172,7 +172,12 @@ pub fn floquet_at(
     let cycles = (simulation.duration_s / period).floor().max(1.0);
     let mut base = simulation.clone();
     base.duration_s = cycles * period;
-    let mut sim = setup(sys, u, &DutyCommand::Step(dc), base)?;
+    let mut sim = setup(
+        sys,
+        u,
+        &DutyCommand::step(dc).map_err(crate::simulate::SimulationError::from)?,
+        base,
+    )?;
     let stopped = |r: &crate::simulate::SimulationResult| {
         let outcome = r.summary.response;
         if outcome.is_limit() {
@@ -358,7 +363,13 @@ pub fn floquet_at(
             let r = if warmed <= cycles * period {
                 let mut long = simulation.clone();
                 long.duration_s = 3.0 * cycles * period;
-                setup(sys, u, &DutyCommand::Step(dc), long)?.run()?
+                setup(
+                    sys,
+                    u,
+                    &DutyCommand::step(dc).map_err(crate::simulate::SimulationError::from)?,
+                    long,
+                )?
+                .run()?
             } else {
                 let mut on = sim.clone();
                 on.restart_from(
@@ -466,7 +477,7 @@ pub fn flutter_frequency_hz(
         let mut sim = setup(
             sys,
             point.velocity_m_s,
-            &DutyCommand::Step(dc),
+            &DutyCommand::step(dc).map_err(crate::simulate::SimulationError::from)?,
             simulation.clone(),
         )?;
         sim.restart_from(x0, point.orbit_gas, duration)?;

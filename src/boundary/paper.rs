@@ -117,7 +117,7 @@ pub fn paper_boundary(
     p: &PaperProtocol,
 ) -> Result<PaperBoundary, SimulationError> {
     check(p)?;
-    let command = DutyCommand::Step(dc);
+    let command = DutyCommand::step(dc).map_err(crate::simulate::SimulationError::from)?;
     let mut runs = Vec::new();
     let mut one = |u: f64| -> Result<(Response, f64, Vec<f64>, Vec<f64>), SimulationError> {
         let r = simulate(sys, u, &command, p.simulation.clone())?;

@@ -1,11 +1,11 @@
 //! The actuator pair: state, hinge moment (Eq 15-16), equivalent stiffness (Eq 17) and the
 //! step integrator the structural time marching calls once per step.
 //!
-//! **Hinge moment (Eq 15).** `M = (P_0 − P_atm) Ā d − (P_1 − P_atm) Ā d + M_fr`, cylinder 0
-//! pushing positive pitch. **Friction (Eq 16).** Each piston's O-ring carries
+//! **Hinge moment (Eq 15).** `M = (P_1 − P_atm) Ā d − (P_2 − P_atm) Ā d + M_fr`, cylinder 1
+//! (array index 0) pushing positive pitch. **Friction (Eq 16).** Each piston's O-ring carries
 //! `F_i = f_1 P_s Ā + f_2 P_i Ā` (P_s the nominal supply — the assembly pressure — and `P_i` the
 //! cylinder's absolute pressure); both pistons move with the arm, so
-//! `M_fr = −d (F_0 + F_1) tanh(θ'/ω_ε)`. The smooth regularization replaces the sign of Eq 15
+//! `M_fr = −d (F_1 + F_2) tanh(θ'/ω_ε)`. The smooth regularization replaces the sign of Eq 15
 //! (which chatters at θ' = 0) by a viscous slope of `d ΣF/ω_ε` inside `|θ'| ≲ ω_ε`; default
 //! `ω_ε = 1e-3 rad/s`, three orders below the pitch rates of the paper's saw-tooth responses
 //! (~1 rad/s). The tests show the forced response of a spring–inertia changes by < 1 % when
@@ -293,7 +293,7 @@ impl PneumaticActuator {
     }
 
     /// The model's actuator with a step command at `t = 0`: `duty` (signed, −1 to 1; positive
-    /// drives cylinder 0) — the model's `duty_cycle` if `None`.
+    /// drives cylinder 1, index 0) — the model's `duty_cycle` if `None`.
     pub fn from_spec(
         spec: &ActuatorSpec,
         options: PneumaticOptions,
@@ -429,7 +429,7 @@ impl PneumaticActuator {
         f * p.arm_m
     }
 
-    /// The pressure part of Eq 15, `(P_0 − P_1) Ā d`, N·m.
+    /// The pressure part of Eq 15, `(P_1 − P_2) Ā d` (cylinders 1 and 2), N·m.
     pub fn pressure_moment_nm(
         &self,
         state: &ActuatorState,
@@ -821,7 +821,7 @@ impl PneumaticActuator {
     }
 
     /// Each cylinder's smallest volume at the step's start, middle and end pitch, or the
-    /// error of the first of those volumes (in that order, cylinder 0 first) below the minimum.
+    /// error of the first of those volumes (in that order, cylinder 1 first) below the minimum.
     #[inline(always)]
     fn smallest_volumes(&self, motion: &Motion, dt_s: f64) -> Result<[f64; 2], PneumaticError> {
         let p = &self.params;

@@ -41,7 +41,8 @@ pub enum Valve {
     Vent,
 }
 
-/// `s_i`: +1 for cylinder 0 (pushes positive pitch), −1 for cylinder 1.
+/// `s_i` of the cylinder at array index `cylinder`: +1 for cylinder 1 (index 0, pushes
+/// positive pitch), −1 for cylinder 2 (index 1); [`super::duty::Cylinder`].
 pub fn side(cylinder: usize) -> f64 {
     if cylinder == 0 { 1.0 } else { -1.0 }
 }

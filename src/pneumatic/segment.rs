@@ -635,7 +635,7 @@ mod tests {
                     let s = act.state_at_pressures([p0, p1], 0.01).expect("state");
                     let mut y = [0.0; N];
                     y[G0..G0 + 2].copy_from_slice(&s.gas_mass_kg);
-                    // A warmer gas in cylinder 0 for the polytropic copies.
+                    // A warmer gas in cylinder 1 (index 0) for the polytropic copies.
                     y[C0] = s.polytropic_constant[0]
                         * if options.polytropic_exponent == 1.0 {
                             1.0

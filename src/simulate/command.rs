@@ -4,17 +4,32 @@
 
 use crate::pneumatic::ActuatorSpec;
 use crate::pneumatic::{
-    DutySchedule, FrictionModel, PneumaticActuator, PneumaticError, PneumaticOptions,
+    DutyCycle, DutySchedule, FrictionModel, PneumaticActuator, PneumaticError, PneumaticOptions,
     PneumaticParams, PwmCommand,
 };
 
 /// What the valves are told to do.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DutyCommand {
-    /// A jump of DC at `t = 0` (fraction −1 to 1; sign selects the cylinder).
-    Step(f64),
+    /// A jump of DC at `t = 0` (its sign selects the cylinder, [`crate::pneumatic::duty`]).
+    Step(DutyCycle),
     /// Schedules of both cylinders (fractions 0-1).
     Schedules([DutySchedule; 2]),
+}
+
+impl DutyCommand {
+    /// A step of the signed fraction `dc` (−1 to 1), checked.
+    pub fn step(dc: f64) -> Result<Self, PneumaticError> {
+        DutyCycle::from_fraction(dc).map(Self::Step)
+    }
+
+    /// The step's signed fraction (`None` for schedules).
+    pub fn step_fraction(&self) -> Option<f64> {
+        match self {
+            Self::Step(dc) => Some(dc.fraction()),
+            Self::Schedules(_) => None,
+        }
+    }
 }
 
 /// The model's actuator under `command`, with friction (Eq 16) left to the caller's implicit
@@ -38,7 +53,7 @@ pub fn actuator_for(
     let pwm = match command {
         DutyCommand::Step(dc) => PwmCommand::signed_step(
             params.pwm_period_s(),
-            *dc,
+            dc.fraction(),
             params.valve_opening_delay_s,
             params.valve_closing_delay_s,
         )?,

@@ -696,7 +696,13 @@ mod tests {
             (700.0, 0.4, base),
         ];
         for (u, dc, o) in cases {
-            let mut sim = setup(&sys, u, &DutyCommand::Step(dc), o).expect("set-up");
+            let mut sim = setup(
+                &sys,
+                u,
+                &DutyCommand::step(dc).expect("a duty cycle in -1 to 1"),
+                o,
+            )
+            .expect("set-up");
             let portable = sim.clone().run_portable().expect("runs");
             let dispatched = sim.run().expect("runs");
             let (a, b) = (&portable.history, &dispatched.history);

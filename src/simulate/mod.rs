@@ -100,8 +100,6 @@ pub enum SimulationError {
         n_states: usize,
         value: f64,
     },
-    #[error("duty cycle {dc_percent} % is outside -100 to 100 %")]
-    InvalidDutyCycle { dc_percent: f64 },
     #[error("aeroelastic system: {0}")]
     System(#[from] crate::system::SystemError),
     #[error("discretization: {0}")]
@@ -178,13 +176,6 @@ pub fn setup(
             }
         }
     }
-    if let DutyCommand::Step(dc) = command
-        && crate::pneumatic::DutyCycle::from_fraction(*dc).is_err()
-    {
-        return Err(SimulationError::InvalidDutyCycle {
-            dc_percent: 100.0 * dc,
-        });
-    }
     if let Some((limit_s, mode, frequency_hz)) = max_time_step_s(sys)
         && options.time_step_s > limit_s
     {
@@ -198,10 +189,7 @@ pub fn setup(
     }
     let actuator = actuator_for(&spec, options.pneumatic, command, options.friction)?;
     let ss = sys.time_state_space(velocity_m_s)?;
-    let label = match command {
-        DutyCommand::Step(dc) => Some(*dc),
-        DutyCommand::Schedules(_) => None,
-    };
+    let label = command.step_fraction();
     CoupledSimulation::from_parts(&ss, actuator, options, velocity_m_s, label)
 }
 

@@ -67,7 +67,7 @@ fn step(
         friction,
         ..options_for_model(&sys.model)
     };
-    simulate(sys, u, &DutyCommand::Step(dc_percent / 100.0), options).with_context(|| {
+    simulate(sys, u, &DutyCommand::step(dc_percent / 100.0)?, options).with_context(|| {
         format!(
             "run at {u} m/s, DC {dc_percent} %{}",
             if friction { " with friction" } else { "" }

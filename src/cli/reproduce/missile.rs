@@ -42,7 +42,7 @@ fn case(model: &Model, pwm_hz: f64) -> Result<Case> {
             simulate(
                 &sys,
                 VELOCITY_M_S,
-                &DutyCommand::Step(dc_percent / 100.0),
+                &DutyCommand::step(dc_percent / 100.0)?,
                 options_for_model(model),
             )
             .with_context(|| format!("f_p {pwm_hz} Hz: run at {VELOCITY_M_S} m/s"))

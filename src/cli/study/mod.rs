@@ -186,7 +186,13 @@ fn lift_at_boundary(sys: &AeroelasticSystem, row: &Row) -> Option<f64> {
         friction: row.friction,
         ..options_for_model(&sys.model)
     };
-    let r = simulate(sys, u, &DutyCommand::Step(row.dc_percent / 100.0), options).ok()?;
+    let r = simulate(
+        sys,
+        u,
+        &DutyCommand::step(row.dc_percent / 100.0).ok()?,
+        options,
+    )
+    .ok()?;
     if r.stop.stopped() {
         return None;
     }
