@@ -405,3 +405,79 @@ fn with_friction_the_tangent_run_is_the_run_and_its_jacobian_the_central_differe
 fn options_dt(sim: &pneuflutter::simulate::CoupledSimulation) -> f64 {
     sim.options().time_step_s
 }
+
+#[test]
+fn the_modal_tangent_equals_the_dense_one() {
+    // Reference: the dense tangent (`[Φ; c Φ] δx` by faer's product, `TangentKernel::Dense`),
+    // the same variational equations in the state basis. The modal basis (`T⁻¹ Φ T` block
+    // diagonal) must be taken for the clamped fin with 5 and 20 modes, and give the same
+    // Jacobian (scaled entries) and multipliers to round-off, over a cycle and a half
+    // (both valve switches, cut pieces) from a mid-cycle state of a 0.3 s run at 540 m/s.
+    use pneuflutter::model::spec::StructureSpec;
+    use pneuflutter::simulate::coupled::TangentKernel;
+    for modes in [5, 20] {
+        let mut model = load(Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/examples/clamped_fin.toml"
+        )))
+        .expect("the shipped example is valid");
+        if let StructureSpec::Fin(f) = &mut model.structure {
+            f.modes = modes;
+        }
+        let sys = AeroelasticSystem::build(&model, Some(0.0)).expect("modes");
+        let options = SimulationOptions {
+            duration_s: 0.3,
+            // Within the step limit of the highest mode (0.2 of its period) at 20 modes.
+            time_step_s: if modes > 5 { 0.04 / 2400.0 } else { 1e-4 },
+            ..options_for_model(&model)
+        };
+        let mut sim = setup(&sys, 540.0, &DutyCommand::Step(0.4), options).expect("set-up");
+        let warm = sim.run().expect("runs");
+        sim.restart_from(warm.final_state.clone(), warm.final_gas, 0.06)
+            .expect("ok");
+        let run = |kernel| {
+            sim.clone()
+                .run_with_tangent_using(kernel)
+                .expect("runs")
+                .expect("inside the guards")
+        };
+        let (modal, dense) = (run(TangentKernel::Auto), run(TangentKernel::Dense));
+        assert!(modal.modal_basis, "{modes} modes: the modal basis refused");
+        assert!(!dense.modal_basis);
+        assert_eq!(modal.final_state, dense.final_state);
+        let (a, b) = (&modal.jacobian, &dense.jacobian);
+        let m = a.nrows();
+        let mut z = warm.final_state.clone();
+        z.extend_from_slice(&warm.final_gas.gas_mass_kg);
+        let scale: Vec<f64> = z.iter().map(|v| v.abs().max(1e-12)).collect();
+        let (mut diff, mut norm) = (0.0f64, 0.0f64);
+        for i in 0..m {
+            for j in 0..m {
+                let s = scale[j] / scale[i];
+                diff = diff.max(((a[(i, j)] - b[(i, j)]) * s).abs());
+                norm = norm.max((b[(i, j)] * s).abs());
+            }
+        }
+        let (ra, rb) = (
+            floquet_report(a.as_ref(), 0.06).expect("eigen"),
+            floquet_report(b.as_ref(), 0.06).expect("eigen"),
+        );
+        println!(
+            "{modes} modes: modal vs dense tangent, scaled entries {:.1e} of the largest, \
+             max|μ| {} vs {}",
+            diff / norm,
+            ra.largest_modulus,
+            rb.largest_modulus
+        );
+        // Measured 6e-11 and 3e-11 at 5 modes, 1.5e-8 and 7e-9 at 20: the round-off of `Φ` off
+        // the modal blocks, dropped (src/simulate/coupled/modal.rs), amplified by `cond(T)`.
+        let (entries, mu) = if modes == 5 {
+            (5e-10, 5e-10)
+        } else {
+            (5e-8, 2e-8)
+        };
+        assert!(diff <= entries * norm, "{modes} modes: {:e}", diff / norm);
+        let dmu = (ra.largest_modulus - rb.largest_modulus).abs();
+        assert!(dmu <= mu * rb.largest_modulus, "{modes} modes: {dmu:e}");
+    }
+}

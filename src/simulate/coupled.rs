@@ -47,8 +47,9 @@
 
 use serde::Serialize;
 
+mod modal;
 mod tangent;
-pub use tangent::TangentRun;
+pub use tangent::{TangentKernel, TangentRun};
 
 use super::SimulationError;
 use super::classify::{ClassifierOptions, Guard, GuardStop, classify};
@@ -172,6 +173,8 @@ pub struct CoupledSimulation {
     duty_label: Option<f64>,
     /// `G(0) = C_θ (−A)⁻¹ B`, rad per N·m; `None` for a singular `A`.
     static_gain: Option<f64>,
+    /// The modal basis of the tangent runs (built by the first one; `tangent.rs`).
+    modal: tangent::ModalState,
 }
 
 /// The static gain `C_θ (−A)⁻¹ B` of a state space (pitch per unit steady hinge moment, rad per
@@ -250,6 +253,7 @@ impl CoupledSimulation {
             velocity_m_s,
             duty_label,
             static_gain: static_gain(ss),
+            modal: tangent::ModalState::default(),
         })
     }
 

@@ -217,6 +217,38 @@ impl StructuralStepper {
         matmul(out, Accum::Replace, phi, x, 1.0, Par::Seq);
     }
 
+    /// The continuous state matrix `A` (for the modal form of the tangent equations).
+    pub fn state_matrix(&self) -> MatRef<'_, f64> {
+        self.a.as_ref()
+    }
+
+    /// The pitch and rate output rows `c_pitch`, `c_rate`.
+    pub fn output_rows(&self) -> (&[f64], &[f64]) {
+        (&self.pitch_row, &self.rate_row)
+    }
+
+    /// The cached sub-step transitions (their [`StepLength`]s).
+    pub fn cached_lengths(&self) -> impl Iterator<Item = StepLength> {
+        (0..self.cache.len()).map(StepLength::Cached)
+    }
+
+    /// The length `τ` of a transition, s.
+    pub fn length_s(&self, l: StepLength) -> f64 {
+        self.transition(l).dt_s
+    }
+
+    /// `Φ(τ)` (n × n) of a transition, copied out of its packed storage.
+    pub fn transition_matrix(&self, l: StepLength) -> Mat<f64> {
+        let tr = self.transition(l);
+        let (n, stride, phi) = (self.n_states(), tr.phi.stride(), tr.phi.as_slice());
+        Mat::from_fn(n, n, |i, j| phi[j * stride + i])
+    }
+
+    /// `Γ(τ)` (the hinge-moment column) of a transition.
+    pub fn input_column(&self, l: StepLength) -> &[f64] {
+        &self.transition(l).gamma
+    }
+
     /// `x_next = free + Γ u` (u the held hinge moment, N·m).
     #[inline(always)]
     pub fn add_input(&self, l: StepLength, free: &[f64], u_nm: f64, x_next: &mut [f64]) {

@@ -28,18 +28,115 @@
 //! are crossed on a set of measure zero; there the one-sided derivative of the branch taken is
 //! returned, like the finite differences they replace (which straddle them).
 //!
+//! **The structural columns** run in the real modal basis of `A` where it has a
+//! well-conditioned one ([`super::modal`]: `δy⁺ = D δy + (T⁻¹ Γ) δM̄` with `D` block diagonal,
+//! `≈ 5 n` operations per column and piece), otherwise by the dense product
+//! `[Φ; c Φ] δx` ([`TangentKernel`]); the two agree to round-off amplified by `cond(T)`.
+//!
 //! Only for the paper's set-up (isothermal gas, infinite supply, no leak, no friction), the
-//! case of the Floquet criterion. Cost per piece: one `(n + 2) × n` by `n × (n + 2)` matrix
-//! product and one gas step with its 6-column tangent, against `2(n + 2)` whole runs for the
-//! central differences.
+//! case of the Floquet criterion. Cost per piece: the structural columns (above) and one gas
+//! step with its 6-column tangent, against `2(n + 2)` whole runs for the central differences.
 
 use faer::Mat;
 
 use super::CoupledSimulation;
+use super::modal::ModalBasis;
 use crate::pneumatic::{
     ActuatorState, FrictionLaw, Motion, PneumaticError, SwitchWindow, implicit_coulomb_moment,
 };
 use crate::simulate::SimulationError;
+use crate::simulate::stepper::{StepLength, StructuralStepper};
+
+/// How the structural tangent columns are propagated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TangentKernel {
+    /// The modal basis where `A` has a well-conditioned one (module doc), else dense.
+    Auto,
+    /// The dense `[Φ; c Φ] δx` product (faer) always.
+    Dense,
+}
+
+/// The modal basis of a simulation's tangent runs: not yet tried, refused, or built.
+#[derive(Debug, Clone, Default)]
+pub(super) enum ModalState {
+    #[default]
+    Untried,
+    Refused,
+    Built(Box<ModalBasis>),
+}
+
+/// The structural tangent columns: `δx` with the scratch of its free response, or the modal
+/// coordinates `δy` (and the current piece's block transition).
+enum Structural {
+    Dense { dx: Mat<f64>, dfree: Mat<f64> },
+    Modal { y: Mat<f64>, step: usize },
+}
+
+impl Structural {
+    /// The free response's pitch and rate tangents of the piece `l` into `dfp`, `dfr`. A modal
+    /// basis whose transition for `l` is not block diagonal is dropped: the columns go dense.
+    fn free(
+        &mut self,
+        st: &StructuralStepper,
+        l: StepLength,
+        modal: &mut ModalState,
+        dfp: &mut [f64],
+        dfr: &mut [f64],
+    ) {
+        if let Structural::Modal { y, step } = self {
+            match modal {
+                ModalState::Built(basis) => match basis.step_index(st, l) {
+                    Some(i) => {
+                        *step = i;
+                        basis.free_outputs(i, y, dfp, dfr);
+                        return;
+                    }
+                    None => {
+                        let dx = basis.from_modal(y.as_ref());
+                        let dfree = Mat::zeros(dx.nrows() + 2, dx.ncols());
+                        *self = Structural::Dense { dx, dfree };
+                        *modal = ModalState::Refused;
+                    }
+                },
+                _ => unreachable!("modal columns come with a built basis"),
+            }
+        }
+        if let Structural::Dense { dx, dfree } = self {
+            let n2 = dx.nrows();
+            st.free_block(l, dx.as_ref(), dfree.as_mut());
+            for c in 0..dx.ncols() {
+                (dfp[c], dfr[c]) = (dfree[(n2, c)], dfree[(n2 + 1, c)]);
+            }
+        }
+    }
+
+    /// `δx ← Φ δx + Γ δM` of the piece `l` whose free response [`Self::free`] computed.
+    fn advance(&mut self, st: &StructuralStepper, l: StepLength, modal: &ModalState, du: &[f64]) {
+        match self {
+            Structural::Dense { dx, dfree } => {
+                let n2 = dx.nrows();
+                for (c, &du) in du.iter().enumerate() {
+                    st.add_input(l, &dfree.col_as_slice(c)[..n2], du, dx.col_as_slice_mut(c));
+                }
+            }
+            Structural::Modal { y, step } => match modal {
+                ModalState::Built(basis) => basis.advance(*step, y, du),
+                _ => unreachable!("modal columns come with a built basis"),
+            },
+        }
+    }
+
+    /// `δx` at the end.
+    fn states(self, modal: &ModalState) -> Mat<f64> {
+        match self {
+            Structural::Dense { dx, .. } => dx,
+            Structural::Modal { y, .. } => match modal {
+                ModalState::Built(basis) => basis.from_modal(y.as_ref()),
+                _ => unreachable!("modal columns come with a built basis"),
+            },
+        }
+    }
+}
 
 /// One run with its tangent.
 #[derive(Debug, Clone)]
@@ -53,13 +150,15 @@ pub struct TangentRun {
     /// Pieces whose friction moment was on a slip branch (the full capacity); 0 without
     /// friction, and for a fin the friction held throughout.
     pub slipping_pieces: usize,
+    /// Whether the structural columns ran in the modal basis ([`TangentKernel::Auto`] with a
+    /// basis whose transitions were block diagonal throughout) rather than dense.
+    pub modal_basis: bool,
 }
 
 /// The tangent columns of the state (column `c` = derivative with respect to `z_start[c]`).
 struct Tangent {
-    /// `δx` (`n2 × m`), and `[Φ; c Φ] δx` (`(n2 + 2) × m`).
-    dx: Mat<f64>,
-    dfree: Mat<f64>,
+    /// `δM` of the held moment of the piece (with friction's).
+    du: Vec<f64>,
     dgas: [Vec<f64>; 2],
     dguess: Vec<f64>,
     /// `δθ, δθ'` of the carried outputs, and of the free response's.
@@ -117,6 +216,29 @@ impl CoupledSimulation {
     /// the start state (module doc). `Ok(None)` when a guard stopped the run (the pitch limit,
     /// a bottomed piston): no map to differentiate.
     pub fn run_with_tangent(&mut self) -> Result<Option<TangentRun>, SimulationError> {
+        self.run_with_tangent_using(TangentKernel::Auto)
+    }
+
+    /// [`Self::run_with_tangent`] with the structural columns propagated by `kernel`.
+    pub fn run_with_tangent_using(
+        &mut self,
+        kernel: TangentKernel,
+    ) -> Result<Option<TangentRun>, SimulationError> {
+        let mut modal = std::mem::take(&mut self.modal);
+        if kernel == TangentKernel::Auto && matches!(modal, ModalState::Untried) {
+            modal = ModalBasis::new(&self.stepper)
+                .map_or(ModalState::Refused, |b| ModalState::Built(Box::new(b)));
+        }
+        let result = self.tangent_pass(kernel, &mut modal);
+        self.modal = modal;
+        result
+    }
+
+    fn tangent_pass(
+        &mut self,
+        kernel: TangentKernel,
+        modal: &mut ModalState,
+    ) -> Result<Option<TangentRun>, SimulationError> {
         if !self.has_tangent() {
             return Err(SimulationError::InvalidOption {
                 name: "tangent",
@@ -151,9 +273,32 @@ impl CoupledSimulation {
         };
         let pitch = |e: &[f64]| self.stepper.pitch_of(e);
         let rate = |e: &[f64]| self.stepper.rate_of(e);
+        let identity = Mat::from_fn(n2, m, |i, c| if i == c { 1.0 } else { 0.0 });
+        // The modal columns where the basis has block-diagonal transitions for the full step and
+        // the sub-steps cached so far (set up before the marching: no allocation per step).
+        if kernel == TangentKernel::Auto
+            && let ModalState::Built(basis) = modal
+        {
+            let st = &self.stepper;
+            let blocks = std::iter::once(StepLength::Full)
+                .chain(st.cached_lengths())
+                .all(|l| basis.step_index(st, l).is_some());
+            if !blocks {
+                *modal = ModalState::Refused;
+            }
+        }
+        let mut structural = match (&*modal, kernel) {
+            (ModalState::Built(basis), TangentKernel::Auto) => Structural::Modal {
+                y: basis.to_modal(identity.as_ref()),
+                step: 0,
+            },
+            _ => Structural::Dense {
+                dfree: Mat::zeros(n2 + 2, m),
+                dx: identity,
+            },
+        };
         let mut tg = Tangent {
-            dx: Mat::from_fn(n2, m, |i, c| if i == c { 1.0 } else { 0.0 }),
-            dfree: Mat::zeros(n2 + 2, m),
+            du: vec![0.0; m],
             dgas: [0, 1].map(|i| (0..m).map(|c| f64::from(u8::from(c == n2 + i))).collect()),
             dguess: vec![0.0; m],
             dth: (0..m).map(|c| col(&pitch, c)).collect(),
@@ -199,10 +344,7 @@ impl CoupledSimulation {
                 let st = &self.stepper;
                 // The piece of `run`, with the tangent alongside.
                 let (free_pitch, free_rate) = st.free_with_outputs(l, &x, &mut free);
-                st.free_block(l, tg.dx.as_ref(), tg.dfree.as_mut());
-                for c in 0..m {
-                    (tg.dfp[c], tg.dfr[c]) = (tg.dfree[(n2, c)], tg.dfree[(n2 + 1, c)]);
-                }
+                structural.free(st, l, modal, &mut tg.dfp, &mut tg.dfr);
                 let (sp, s) = (st.pitch_per_moment(l), st.rate_per_moment(l));
                 let end_of = |u: f64| (free_pitch + sp * u, free_rate + s * u);
                 let mut m_p = guess;
@@ -323,15 +465,11 @@ impl CoupledSimulation {
                     } else {
                         tg.dm[c]
                     };
-                    st.add_input(
-                        l,
-                        &tg.dfree.col_as_slice(c)[..n2],
-                        du,
-                        tg.dx.col_as_slice_mut(c),
-                    );
+                    tg.du[c] = du;
                     tg.dth[c] = tg.dfp[c] + sp * du;
                     tg.dom[c] = tg.dfr[c] + s * du;
                 }
+                structural.advance(st, l, modal, &tg.du);
                 std::mem::swap(&mut tg.dgas, &mut tg.dgas_new);
                 tg.dguess.copy_from_slice(&tg.dm);
                 std::mem::swap(&mut x, &mut next);
@@ -358,9 +496,11 @@ impl CoupledSimulation {
                 Err(e) => return Err(e.into()),
             }
         }
+        let modal_basis = matches!(structural, Structural::Modal { .. });
+        let dx = structural.states(modal);
         let jacobian = Mat::from_fn(m, m, |i, c| {
             if i < n2 {
-                tg.dx[(i, c)]
+                dx[(i, c)]
             } else {
                 tg.dgas[i - n2][c]
             }
@@ -370,6 +510,7 @@ impl CoupledSimulation {
             final_gas: gas,
             jacobian,
             slipping_pieces,
+            modal_basis,
         }))
     }
 }

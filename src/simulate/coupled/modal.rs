@@ -1,0 +1,341 @@
+//! The structural part of the tangent equations in the real modal (block-diagonal) basis of `A`
+//! (paper Eq 9-10): `Φ(τ) = e^{Aτ}` shares the eigenvectors of `A`, so with `T` the real basis
+//! of them (a complex pair `λ = α ± iβ, v = v_r ± i v_i` gives the columns `v_r, v_i`, a real
+//! eigenvalue its real vector) `T⁻¹ Φ(τ) T = D(τ)` is block diagonal (2 × 2 rotations
+//! `e^{ατ}[[cos βτ, sin βτ], [−sin βτ, cos βτ]]` and 1 × 1 `e^{λτ}`) for every piece length.
+//! The tangent columns `δx = T δy` then advance as `δy⁺ = D δy + (T⁻¹ Γ) δM̄`, and the free
+//! response's pitch and rate are `(c T D) δy`: `≈ 5 n` operations per column and piece instead
+//! of the dense product's `(n + 2) n` (16 × fewer at 80 states).
+//!
+//! `D(τ)` is not formed from the eigenvalues but as `T⁻¹ Φ(τ) T` from the very `Φ(τ)` the
+//! trajectory uses; the entries off its blocks must be round-off (≤ [`OFF_BLOCK_TOLERANCE`] of
+//! its largest), else the basis is refused and the tangent runs dense. It is refused too where
+//! `A` has no complete real eigenbasis (a defective eigenvalue, such as a free rigid mode's
+//! double zero: the eigenvectors nearly parallel) — detected by the condition of `T`
+//! ([`CONDITION_LIMIT`]) and the residual of `T⁻¹`. The tangent so computed is the derivative of
+//! the same discrete map to round-off amplified by `cond(T)` (`tests/monodromy.rs` compares the
+//! modal and dense tangents and the central differences).
+
+use faer::linalg::solvers::Solve;
+use faer::{Mat, MatRef};
+
+use crate::simulate::stepper::{SAME_LENGTH_TOLERANCE, StepLength, StructuralStepper};
+
+/// The largest `‖T‖₁ ‖T⁻¹‖₁` accepted.
+pub const CONDITION_LIMIT: f64 = 1e8;
+
+/// The largest entry of `T⁻¹ Φ T` off its diagonal blocks accepted, relative to its largest.
+/// What is there is the round-off of `Φ` (the augmented exponential's, ≈ `ε ‖Aτ‖` in the state
+/// basis) amplified by `cond(T)`: measured 5e-12 for the clamped fin with 5 modes, 5e-10 with
+/// 20 (the eigenvectors' own error, after balancing, is smaller: a Newton refinement of them
+/// left it unchanged). Dropping it makes the tangent that of `T D T⁻¹`, within that round-off
+/// of `Φ`; over a cycle the Jacobian's scaled entries then differ from the dense tangent's by
+/// 6e-11 (5 modes) and 1.5e-8 (20 modes), the multipliers by 3e-11 and 7e-9 of `max|μ|`.
+pub const OFF_BLOCK_TOLERANCE: f64 = 1e-8;
+
+/// The real modal basis of one stepper's `A` and the block-diagonal transitions of the piece
+/// lengths met so far.
+#[derive(Debug, Clone)]
+pub struct ModalBasis {
+    /// Complex pairs (`p`) and real eigenvalues (`r`), `2p + r = n`.
+    pairs: usize,
+    reals: usize,
+    /// `T` (columns `v_r` of the pairs, then their `v_i`, then the real vectors) and `T⁻¹`.
+    t: Mat<f64>,
+    t_inv: Mat<f64>,
+    pitch_t: Vec<f64>,
+    rate_t: Vec<f64>,
+    steps: Vec<ModalStep>,
+}
+
+/// `D(τ)` by its blocks, `T⁻¹ Γ(τ)` and the free outputs' rows `c T D(τ)`.
+#[derive(Debug, Clone)]
+struct ModalStep {
+    tau_s: f64,
+    /// A pair's block `[[a, b], [c, d]]` acting on `(u, v)`.
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    d: Vec<f64>,
+    /// The real eigenvalues' factors.
+    e: Vec<f64>,
+    g: Vec<f64>,
+    pitch_d: Vec<f64>,
+    rate_d: Vec<f64>,
+}
+
+/// The 1-norm (largest column sum) of a matrix.
+fn norm_1(m: MatRef<'_, f64>) -> f64 {
+    (0..m.ncols())
+        .map(|j| (0..m.nrows()).map(|i| m[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+impl ModalBasis {
+    /// The basis of `stepper`'s `A`, or `None` where it has no well-conditioned real
+    /// eigenbasis (module doc).
+    pub fn new(stepper: &StructuralStepper) -> Option<Self> {
+        let a = stepper.state_matrix();
+        let n = a.nrows();
+        // Eigenvectors of the balanced `S⁻¹ A S` (the displacements and rates of a modal state
+        // differ by the modes' frequencies), scaled back: `v = S v'`.
+        let scale = balance(a);
+        let balanced = Mat::from_fn(n, n, |i, j| a[(i, j)] * scale[j] / scale[i]);
+        let eig = balanced.eigen().ok()?;
+        let (s, u) = (eig.S(), eig.U());
+        let mut pair_cols = Vec::new();
+        let mut real_cols = Vec::new();
+        for j in 0..n {
+            let l = s[j];
+            if !(l.re.is_finite() && l.im.is_finite()) {
+                return None;
+            }
+            if l.im > 0.0 {
+                pair_cols.push(j);
+            } else if l.im == 0.0 {
+                real_cols.push(j);
+            }
+        }
+        let (pairs, reals) = (pair_cols.len(), real_cols.len());
+        if 2 * pairs + reals != n {
+            return None;
+        }
+        let mut t = Mat::<f64>::zeros(n, n);
+        for (k, &j) in pair_cols.iter().enumerate() {
+            let norm = (0..n).map(|i| u[(i, j)].norm_sqr()).sum::<f64>().sqrt();
+            if !(norm > 0.0 && norm.is_finite()) {
+                return None;
+            }
+            for i in 0..n {
+                t[(i, k)] = u[(i, j)].re / norm * scale[i];
+                t[(i, pairs + k)] = u[(i, j)].im / norm * scale[i];
+            }
+        }
+        for (k, &j) in real_cols.iter().enumerate() {
+            // A real eigenvalue's vector up to a complex phase: turned real by its largest entry.
+            let big = (0..n).max_by(|&x, &y| u[(x, j)].norm().total_cmp(&u[(y, j)].norm()))?;
+            let z = u[(big, j)];
+            let phase = z.conj() / z.norm();
+            let v: Vec<_> = (0..n).map(|i| u[(i, j)] * phase).collect();
+            let norm = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+            let imag = v.iter().map(|z| z.im.abs()).fold(0.0, f64::max);
+            if !(norm > 0.0 && norm.is_finite()) || imag > 1e-10 * norm {
+                return None;
+            }
+            for i in 0..n {
+                t[(i, 2 * pairs + k)] = v[i].re / norm * scale[i];
+            }
+        }
+        let t_inv = t.full_piv_lu().solve(Mat::<f64>::identity(n, n));
+        let cond = norm_1(t.as_ref()) * norm_1(t_inv.as_ref());
+        if !(cond <= CONDITION_LIMIT) {
+            return None;
+        }
+        let residual = &t * &t_inv - Mat::<f64>::identity(n, n);
+        let worst = (0..n)
+            .flat_map(|i| (0..n).map(move |j| (i, j)))
+            .map(|(i, j)| residual[(i, j)].abs())
+            .fold(0.0, f64::max);
+        if !(worst <= 1e-12 * cond) {
+            return None;
+        }
+        let (pitch_row, rate_row) = stepper.output_rows();
+        let row_t = |row: &[f64]| -> Vec<f64> {
+            (0..n)
+                .map(|j| (0..n).map(|i| row[i] * t[(i, j)]).sum())
+                .collect()
+        };
+        let (pitch_t, rate_t) = (row_t(pitch_row), row_t(rate_row));
+        Some(Self {
+            pairs,
+            reals,
+            t,
+            t_inv,
+            pitch_t,
+            rate_t,
+            steps: Vec::new(),
+        })
+    }
+
+    pub fn n_states(&self) -> usize {
+        self.t.nrows()
+    }
+
+    /// `T⁻¹ X` (the modal coordinates of the columns of `X`).
+    pub fn to_modal(&self, x: MatRef<'_, f64>) -> Mat<f64> {
+        &self.t_inv * x
+    }
+
+    /// `T Y` (the states of modal columns `Y`).
+    pub fn from_modal(&self, y: MatRef<'_, f64>) -> Mat<f64> {
+        &self.t * y
+    }
+
+    /// The index of the block-diagonal transition of `l` (computed on the first use of its
+    /// length), or `None` when `T⁻¹ Φ T` is not block diagonal to [`OFF_BLOCK_TOLERANCE`].
+    pub fn step_index(&mut self, stepper: &StructuralStepper, l: StepLength) -> Option<usize> {
+        let tau = stepper.length_s(l);
+        let tol = SAME_LENGTH_TOLERANCE * stepper.dt_s();
+        if let Some(i) = self.steps.iter().position(|s| (s.tau_s - tau).abs() <= tol) {
+            return Some(i);
+        }
+        let step = self.block_transition(stepper, l)?;
+        self.steps.push(step);
+        Some(self.steps.len() - 1)
+    }
+
+    fn block_transition(&self, stepper: &StructuralStepper, l: StepLength) -> Option<ModalStep> {
+        let (n, p) = (self.n_states(), self.pairs);
+        let dm = &self.t_inv * (stepper.transition_matrix(l) * &self.t);
+        // The block each index belongs to: a pair's u and v share one.
+        let block = |i: usize| if i < 2 * p { i % p } else { i };
+        let mut big = 0.0f64;
+        let mut off = 0.0f64;
+        for j in 0..n {
+            for i in 0..n {
+                let v = dm[(i, j)].abs();
+                if !v.is_finite() {
+                    return None;
+                }
+                big = big.max(v);
+                if block(i) != block(j) {
+                    off = off.max(v);
+                }
+            }
+        }
+        if !(off <= OFF_BLOCK_TOLERANCE * big) {
+            return None;
+        }
+        let gamma = stepper.input_column(l);
+        let g: Vec<f64> = (0..n)
+            .map(|i| (0..n).map(|j| self.t_inv[(i, j)] * gamma[j]).sum())
+            .collect();
+        let a: Vec<f64> = (0..p).map(|k| dm[(k, k)]).collect();
+        let b: Vec<f64> = (0..p).map(|k| dm[(k, p + k)]).collect();
+        let c: Vec<f64> = (0..p).map(|k| dm[(p + k, k)]).collect();
+        let d: Vec<f64> = (0..p).map(|k| dm[(p + k, p + k)]).collect();
+        let e: Vec<f64> = (0..self.reals)
+            .map(|k| dm[(2 * p + k, 2 * p + k)])
+            .collect();
+        // `c T D` with D by its blocks: column u_k of D is (a, c) on (u_k, v_k), column v_k is
+        // (b, d).
+        let row_d = |rt: &[f64]| -> Vec<f64> {
+            let mut out = vec![0.0; n];
+            for k in 0..p {
+                out[k] = rt[k] * a[k] + rt[p + k] * c[k];
+                out[p + k] = rt[k] * b[k] + rt[p + k] * d[k];
+            }
+            for k in 0..self.reals {
+                out[2 * p + k] = rt[2 * p + k] * e[k];
+            }
+            out
+        };
+        let (pitch_d, rate_d) = (row_d(&self.pitch_t), row_d(&self.rate_t));
+        Some(ModalStep {
+            tau_s: stepper.length_s(l),
+            a,
+            b,
+            c,
+            d,
+            e,
+            g,
+            pitch_d,
+            rate_d,
+        })
+    }
+
+    /// The free response's pitch and rate tangents `c T D δy` of every column of `y` (the
+    /// transition `step` of [`Self::step_index`]).
+    pub fn free_outputs(&self, step: usize, y: &Mat<f64>, dfp: &mut [f64], dfr: &mut [f64]) {
+        let s = &self.steps[step];
+        for (c, (p, r)) in dfp.iter_mut().zip(dfr.iter_mut()).enumerate() {
+            (*p, *r) = dot2(&s.pitch_d, &s.rate_d, y.col_as_slice(c));
+        }
+    }
+
+    /// `δy ← D δy + (T⁻¹ Γ) δM` for every column (`du` its moment tangent).
+    pub fn advance(&self, step: usize, y: &mut Mat<f64>, du: &[f64]) {
+        let s = &self.steps[step];
+        let p = self.pairs;
+        for (c, &du) in du.iter().enumerate() {
+            let col = y.col_as_slice_mut(c);
+            let (u, rest) = col.split_at_mut(p);
+            let (v, w) = rest.split_at_mut(p);
+            let (gu, rest) = s.g.split_at(p);
+            let (gv, gw) = rest.split_at(p);
+            for k in 0..p {
+                let (uk, vk) = (u[k], v[k]);
+                u[k] = s.a[k] * uk + s.b[k] * vk + gu[k] * du;
+                v[k] = s.c[k] * uk + s.d[k] * vk + gv[k] * du;
+            }
+            for k in 0..self.reals {
+                w[k] = s.e[k] * w[k] + gw[k] * du;
+            }
+        }
+    }
+}
+
+/// The diagonal `s` (powers of 2) that balances `S⁻¹ A S`: each state's row and column of
+/// off-diagonal entries of similar size (Parlett and Reinsch's iteration, 1-norms).
+fn balance(a: MatRef<'_, f64>) -> Vec<f64> {
+    let n = a.nrows();
+    let mut s = vec![1.0; n];
+    for _ in 0..64 {
+        let mut converged = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in (0..n).filter(|&j| j != i) {
+                c += (a[(j, i)] * s[i] / s[j]).abs();
+                r += (a[(i, j)] * s[j] / s[i]).abs();
+            }
+            if !(c > 0.0 && r > 0.0 && c.is_finite() && r.is_finite()) {
+                continue;
+            }
+            let mut f = 1.0;
+            let (mut cf, mut rf) = (c, r);
+            while cf < 0.5 * rf {
+                f *= 2.0;
+                cf *= 2.0;
+                rf *= 0.5;
+            }
+            while cf >= 2.0 * rf {
+                f *= 0.5;
+                cf *= 0.5;
+                rf *= 2.0;
+            }
+            if cf + rf < 0.95 * (c + r) {
+                s[i] *= f;
+                converged = false;
+            }
+        }
+        if converged {
+            break;
+        }
+    }
+    s
+}
+
+/// `(a·x, b·x)` with four partial sums each (vectorizable without reordering a single sum).
+#[inline]
+fn dot2(a: &[f64], b: &[f64], x: &[f64]) -> (f64, f64) {
+    let (mut sa, mut sb) = ([0.0; 4], [0.0; 4]);
+    let n4 = x.len() / 4 * 4;
+    for ((ca, cb), cx) in a[..n4]
+        .chunks_exact(4)
+        .zip(b[..n4].chunks_exact(4))
+        .zip(x[..n4].chunks_exact(4))
+    {
+        for i in 0..4 {
+            sa[i] += ca[i] * cx[i];
+            sb[i] += cb[i] * cx[i];
+        }
+    }
+    for i in n4..x.len() {
+        sa[i - n4] += a[i] * x[i];
+        sb[i - n4] += b[i] * x[i];
+    }
+    (
+        (sa[0] + sa[1]) + (sa[2] + sa[3]),
+        (sb[0] + sb[1]) + (sb[2] + sb[3]),
+    )
+}
