@@ -103,6 +103,14 @@ pub struct FloquetOptions {
     pub rel_step: f64,
     pub shooting: ShootingOptions,
     pub monodromy: MonodromyMethod,
+    /// Continuation in a boundary search ([`floquet_boundary`]): each velocity's Newton starts
+    /// from the orbit of the nearest velocity analysed, without the warm-up run from rest
+    /// ([`floquet_at_from`]). Off by default: the verdict then no longer includes the run from
+    /// rest (a run that diverges from rest while a stable orbit exists counts as unstable
+    /// without continuation), and on the clamped fin (20 DCs, no friction) it moved the
+    /// boundary at DC 55 % and 60 % by 0.16 and 0.20 m/s (docs/performance.md), beyond the
+    /// search's 0.05 m/s; it cut the search's time about fourfold.
+    pub continuation: bool,
 }
 
 impl Default for FloquetOptions {
@@ -114,6 +122,7 @@ impl Default for FloquetOptions {
                 ..ShootingOptions::default()
             },
             monodromy: MonodromyMethod::Tangent,
+            continuation: false,
         }
     }
 }
@@ -151,6 +160,22 @@ pub fn floquet_at(
     simulation: &SimulationOptions,
     opts: &FloquetOptions,
 ) -> Result<FloquetPoint, FloquetCriterionError> {
+    floquet_at_from(sys, dc, u, simulation, opts, None)
+}
+
+/// [`floquet_at`] with Newton started from a neighbouring point's orbit (continuation: the
+/// orbit at a nearby velocity and the same DC): no warm-up run. Where that Newton fails — an
+/// iterate leaving the guard, no convergence, a singular step — the point is analysed as
+/// [`floquet_at`] does, from the warm-up run, so the outcome differs from it only by which
+/// Newton iterates led to the same orbit (the orbit to the shooting tolerance).
+pub fn floquet_at_from(
+    sys: &AeroelasticSystem,
+    dc: f64,
+    u: f64,
+    simulation: &SimulationOptions,
+    opts: &FloquetOptions,
+    neighbour: Option<&FloquetPoint>,
+) -> Result<FloquetPoint, FloquetCriterionError> {
     if simulation.friction && simulation.pneumatic.friction_law != FrictionLaw::Stick {
         return Err(FloquetCriterionError::NotPeriodic(
             "the Floquet criterion with O-ring friction is implemented for the stick law \
@@ -172,7 +197,22 @@ pub fn floquet_at(
     let cycles = (simulation.duration_s / period).floor().max(1.0);
     let mut base = simulation.clone();
     base.duration_s = cycles * period;
-    let mut sim = setup(sys, u, &DutyCommand::Step(dc), base)?;
+    let sim = setup(sys, u, &DutyCommand::Step(dc), base)?;
+    if let Some(p) = neighbour
+        && p.orbit_state.len() == sim.stepper().n_states()
+        && let Ok(point) = orbit_analysis(
+            sys,
+            u,
+            simulation,
+            opts,
+            sim.clone(),
+            period,
+            (&p.orbit_state, p.orbit_gas),
+            None,
+        )
+    {
+        return Ok(point);
+    }
     let stopped = |r: &crate::simulate::SimulationResult| {
         let outcome = r.summary.response;
         if outcome.is_limit() {
@@ -233,9 +273,49 @@ pub fn floquet_at(
         }
         warmed += cycles * period;
     }
-    let n2 = first.final_state.len();
-    let template = first.final_gas;
-    let mut z0 = first.final_state.clone();
+    let fallback = WarmUp {
+        dc,
+        first: &first,
+        warmed,
+        model_duration_s: cycles * period,
+    };
+    orbit_analysis(
+        sys,
+        u,
+        simulation,
+        opts,
+        sim,
+        period,
+        (&first.final_state, first.final_gas),
+        Some(fallback),
+    )
+}
+
+/// The warm-up run a Newton start came from: where an iterate leaves the guard, the physical
+/// run decides ([`orbit_analysis`]).
+struct WarmUp<'a> {
+    dc: f64,
+    first: &'a crate::simulate::SimulationResult,
+    warmed: f64,
+    model_duration_s: f64,
+}
+
+/// Newton shooting from `start` (a structural state and gas at a cycle start) and the
+/// multipliers of the orbit found.
+#[allow(clippy::too_many_arguments)]
+fn orbit_analysis(
+    sys: &AeroelasticSystem,
+    u: f64,
+    simulation: &SimulationOptions,
+    opts: &FloquetOptions,
+    mut sim: crate::simulate::CoupledSimulation,
+    period: f64,
+    start: (&[f64], ActuatorState),
+    warm_up: Option<WarmUp<'_>>,
+) -> Result<FloquetPoint, FloquetCriterionError> {
+    let n2 = start.0.len();
+    let template = start.1;
+    let mut z0 = start.0.to_vec();
     z0.extend_from_slice(&template.gas_mass_kg);
     // A free-free structure (the missile) drifts along its neutral translations (heave, a
     // steady pull-up): the map is taken modulo them, `G(z) = P F(P z)` with `P` the orthogonal
@@ -351,20 +431,30 @@ pub fn floquet_at(
         // from the warm-up's end for two more model durations; diverging there is unstable for
         // the search, anything else leaves the orbit not found (an error, not flutter).
         Err(e) if left_guard => {
+            // From a neighbour's orbit (continuation) the caller analyses from the warm-up.
+            let Some(WarmUp {
+                dc,
+                first,
+                warmed,
+                model_duration_s,
+            }) = warm_up
+            else {
+                return Err(e.into());
+            };
             // Without a warm-up extension the run is repeated from rest for three model
             // durations, so a guard reached soon after the first duration's end is classified
             // on the whole history (a slowly growing large oscillation, not a quasi-static
             // split of a few cycles).
-            let r = if warmed <= cycles * period {
+            let r = if warmed <= model_duration_s {
                 let mut long = simulation.clone();
-                long.duration_s = 3.0 * cycles * period;
+                long.duration_s = 3.0 * model_duration_s;
                 setup(sys, u, &DutyCommand::Step(dc), long)?.run()?
             } else {
                 let mut on = sim.clone();
                 on.restart_from(
                     first.final_state.clone(),
                     first.final_gas,
-                    2.0 * cycles * period,
+                    2.0 * model_duration_s,
                 )?;
                 on.run()?
             };
@@ -507,6 +597,15 @@ fn nearest_harmonic(measured: f64, folded: f64, f_p: f64) -> f64 {
         .unwrap_or(folded)
 }
 
+/// The analysed point nearest `u` (the earlier one of two as near).
+fn nearest(evals: &[FloquetPoint], u: f64) -> Option<&FloquetPoint> {
+    evals.iter().min_by(|a, b| {
+        (a.velocity_m_s - u)
+            .abs()
+            .total_cmp(&(b.velocity_m_s - u).abs())
+    })
+}
+
 /// The Floquet boundary at one duty cycle.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FloquetBoundary {
@@ -560,15 +659,19 @@ pub fn floquet_boundary(
         p.velocity_max_m_s,
         p.coarse_step_m_s,
         p.tolerance_m_s,
-        |u| match floquet_at(sys, dc, u, &p.simulation, &p.floquet) {
-            Ok(p) => {
-                let g = p.exponent_per_s;
-                evals.push(p);
-                Ok(Sample::Growth(g))
+        // With continuation each velocity starts Newton from the nearest analysed one's orbit.
+        |u| {
+            let neighbour = p.floquet.continuation.then(|| nearest(&evals, u)).flatten();
+            match floquet_at_from(sys, dc, u, &p.simulation, &p.floquet, neighbour) {
+                Ok(p) => {
+                    let g = p.exponent_per_s;
+                    evals.push(p);
+                    Ok(Sample::Growth(g))
+                }
+                Err(FloquetCriterionError::Diverged { .. }) => Ok(Sample::Growth(f64::INFINITY)),
+                Err(FloquetCriterionError::Limit { outcome, .. }) => Ok(Sample::Limit(outcome)),
+                Err(e) => Err(e),
             }
-            Err(FloquetCriterionError::Diverged { .. }) => Ok(Sample::Growth(f64::INFINITY)),
-            Err(FloquetCriterionError::Limit { outcome, .. }) => Ok(Sample::Limit(outcome)),
-            Err(e) => Err(e),
         },
     )?;
     if let (Some(m), Some((a, b))) = (c.limit_in_bracket_m_s, c.bracket_m_s) {
