@@ -410,7 +410,7 @@ fn options_dt(sim: &pneuflutter::simulate::CoupledSimulation) -> f64 {
 fn the_modal_tangent_equals_the_dense_one() {
     // Reference: the dense tangent (`[Φ; c Φ] δx` by faer's product, `TangentKernel::Dense`),
     // the same variational equations in the state basis. The modal basis (`T⁻¹ Φ T` block
-    // diagonal) must be taken for the clamped fin with 5 and 20 modes, and give the same
+    // diagonal) must be found for the clamped fin with 5 and 20 modes, and give the same
     // Jacobian (scaled entries) and multipliers to round-off, over a cycle and a half
     // (both valve switches, cut pieces) from a mid-cycle state of a 0.3 s run at 540 m/s.
     use pneuflutter::model::spec::StructureSpec;
@@ -441,9 +441,11 @@ fn the_modal_tangent_equals_the_dense_one() {
                 .expect("runs")
                 .expect("inside the guards")
         };
-        let (modal, dense) = (run(TangentKernel::Auto), run(TangentKernel::Dense));
+        let (modal, dense) = (run(TangentKernel::Modal), run(TangentKernel::Dense));
         assert!(modal.modal_basis, "{modes} modes: the modal basis refused");
         assert!(!dense.modal_basis);
+        // The default takes the modal basis only beyond 20 states.
+        assert_eq!(run(TangentKernel::Auto).modal_basis, modes > 10);
         assert_eq!(modal.final_state, dense.final_state);
         let (a, b) = (&modal.jacobian, &dense.jacobian);
         let m = a.nrows();

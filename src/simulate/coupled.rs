@@ -49,7 +49,7 @@ use serde::Serialize;
 
 mod modal;
 mod tangent;
-pub use tangent::{TangentKernel, TangentRun};
+pub use tangent::{MODAL_MIN_STATES, TangentKernel, TangentRun};
 
 use super::SimulationError;
 use super::classify::{ClassifierOptions, Guard, GuardStop, classify};

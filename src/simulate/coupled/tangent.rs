@@ -30,8 +30,9 @@
 //!
 //! **The structural columns** run in the real modal basis of `A` where it has a
 //! well-conditioned one ([`super::modal`]: `δy⁺ = D δy + (T⁻¹ Γ) δM̄` with `D` block diagonal,
-//! `≈ 5 n` operations per column and piece), otherwise by the dense product
-//! `[Φ; c Φ] δx` ([`TangentKernel`]); the two agree to round-off amplified by `cond(T)`.
+//! `≈ 5 n` operations per column and piece) beyond [`MODAL_MIN_STATES`] states, otherwise by
+//! the dense product `[Φ; c Φ] δx` ([`TangentKernel`]); the two agree to round-off amplified
+//! by `cond(T)`.
 //!
 //! Only for the paper's set-up (isothermal gas, infinite supply, no leak, no friction), the
 //! case of the Floquet criterion. Cost per piece: the structural columns (above) and one gas
@@ -50,11 +51,20 @@ use crate::simulate::stepper::{StepLength, StructuralStepper};
 /// How the structural tangent columns are propagated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TangentKernel {
-    /// The modal basis where `A` has a well-conditioned one (module doc), else dense.
+    /// [`Self::Modal`] beyond [`MODAL_MIN_STATES`] states, [`Self::Dense`] up to it.
     Auto,
+    /// The modal basis where `A` has a well-conditioned one (module doc), else dense.
+    Modal,
     /// The dense `[Φ; c Φ] δx` product (faer) always.
     Dense,
 }
+
+/// The state size above which [`TangentKernel::Auto`] takes the modal basis. At the clamped
+/// fin's 10 states faer's `12 × 10 × 12` block product (fused multiply-adds, one kernel call)
+/// was no slower than the modal loops (the 20-DC Floquet map took 1.7 s of CPU dense against
+/// 1.8-1.9 s modal, docs/performance.md); at 40 states the modal form was faster. Up to it the
+/// tangent is the dense one of before, bit for bit.
+pub const MODAL_MIN_STATES: usize = 20;
 
 /// The modal basis of a simulation's tangent runs: not yet tried, refused, or built.
 #[derive(Debug, Clone, Default)]
@@ -150,7 +160,7 @@ pub struct TangentRun {
     /// Pieces whose friction moment was on a slip branch (the full capacity); 0 without
     /// friction, and for a fin the friction held throughout.
     pub slipping_pieces: usize,
-    /// Whether the structural columns ran in the modal basis ([`TangentKernel::Auto`] with a
+    /// Whether the structural columns ran in the modal basis ([`TangentKernel::Modal`] with a
     /// basis whose transitions were block diagonal throughout) rather than dense.
     pub modal_basis: bool,
 }
@@ -224,8 +234,15 @@ impl CoupledSimulation {
         &mut self,
         kernel: TangentKernel,
     ) -> Result<Option<TangentRun>, SimulationError> {
+        let kernel = match kernel {
+            TangentKernel::Auto if self.stepper.n_states() > MODAL_MIN_STATES => {
+                TangentKernel::Modal
+            }
+            TangentKernel::Auto => TangentKernel::Dense,
+            k => k,
+        };
         let mut modal = std::mem::take(&mut self.modal);
-        if kernel == TangentKernel::Auto && matches!(modal, ModalState::Untried) {
+        if kernel == TangentKernel::Modal && matches!(modal, ModalState::Untried) {
             modal = ModalBasis::new(&self.stepper)
                 .map_or(ModalState::Refused, |b| ModalState::Built(Box::new(b)));
         }
@@ -276,7 +293,7 @@ impl CoupledSimulation {
         let identity = Mat::from_fn(n2, m, |i, c| if i == c { 1.0 } else { 0.0 });
         // The modal columns where the basis has block-diagonal transitions for the full step and
         // the sub-steps cached so far (set up before the marching: no allocation per step).
-        if kernel == TangentKernel::Auto
+        if kernel == TangentKernel::Modal
             && let ModalState::Built(basis) = modal
         {
             let st = &self.stepper;
@@ -288,7 +305,7 @@ impl CoupledSimulation {
             }
         }
         let mut structural = match (&*modal, kernel) {
-            (ModalState::Built(basis), TangentKernel::Auto) => Structural::Modal {
+            (ModalState::Built(basis), TangentKernel::Modal) => Structural::Modal {
                 y: basis.to_modal(identity.as_ref()),
                 step: 0,
             },
