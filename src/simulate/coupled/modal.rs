@@ -128,7 +128,7 @@ impl ModalBasis {
         }
         let t_inv = t.full_piv_lu().solve(Mat::<f64>::identity(n, n));
         let cond = norm_1(t.as_ref()) * norm_1(t_inv.as_ref());
-        if !(cond <= CONDITION_LIMIT) {
+        if cond.is_nan() || cond > CONDITION_LIMIT {
             return None;
         }
         let residual = &t * &t_inv - Mat::<f64>::identity(n, n);
@@ -136,7 +136,7 @@ impl ModalBasis {
             .flat_map(|i| (0..n).map(move |j| (i, j)))
             .map(|(i, j)| residual[(i, j)].abs())
             .fold(0.0, f64::max);
-        if !(worst <= 1e-12 * cond) {
+        if worst.is_nan() || worst > 1e-12 * cond {
             return None;
         }
         let (pitch_row, rate_row) = stepper.output_rows();
@@ -162,12 +162,12 @@ impl ModalBasis {
     }
 
     /// `T⁻¹ X` (the modal coordinates of the columns of `X`).
-    pub fn to_modal(&self, x: MatRef<'_, f64>) -> Mat<f64> {
+    pub fn modal_of(&self, x: MatRef<'_, f64>) -> Mat<f64> {
         &self.t_inv * x
     }
 
     /// `T Y` (the states of modal columns `Y`).
-    pub fn from_modal(&self, y: MatRef<'_, f64>) -> Mat<f64> {
+    pub fn states_of(&self, y: MatRef<'_, f64>) -> Mat<f64> {
         &self.t * y
     }
 
@@ -203,7 +203,7 @@ impl ModalBasis {
                 }
             }
         }
-        if !(off <= OFF_BLOCK_TOLERANCE * big) {
+        if off.is_nan() || off > OFF_BLOCK_TOLERANCE * big {
             return None;
         }
         let gamma = stepper.input_column(l);

@@ -102,7 +102,7 @@ impl Structural {
                         return;
                     }
                     None => {
-                        let dx = basis.from_modal(y.as_ref());
+                        let dx = basis.states_of(y.as_ref());
                         let dfree = Mat::zeros(dx.nrows() + 2, dx.ncols());
                         *self = Structural::Dense { dx, dfree };
                         *modal = ModalState::Refused;
@@ -141,7 +141,7 @@ impl Structural {
         match self {
             Structural::Dense { dx, .. } => dx,
             Structural::Modal { y, .. } => match modal {
-                ModalState::Built(basis) => basis.from_modal(y.as_ref()),
+                ModalState::Built(basis) => basis.states_of(y.as_ref()),
                 _ => unreachable!("modal columns come with a built basis"),
             },
         }
@@ -306,7 +306,7 @@ impl CoupledSimulation {
         }
         let mut structural = match (&*modal, kernel) {
             (ModalState::Built(basis), TangentKernel::Modal) => Structural::Modal {
-                y: basis.to_modal(identity.as_ref()),
+                y: basis.modal_of(identity.as_ref()),
                 step: 0,
             },
             _ => Structural::Dense {
