@@ -7,6 +7,7 @@ use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use pneuflutter::model::load;
+use pneuflutter::simulate::coupled::TangentKernel;
 use pneuflutter::simulate::{DutyCommand, SimulationOptions, options_for_model, setup};
 use pneuflutter::system::AeroelasticSystem;
 
@@ -53,24 +54,29 @@ fn the_tangent_run_allocates_nothing_per_step() {
     };
     let mut sim = setup(&sys, 540.0, &DutyCommand::Step(0.4), options).expect("set-up");
     let warm = sim.run().expect("runs");
-    let count = |cycles: f64| {
-        let mut s = sim.clone();
-        s.restart_from(warm.final_state.clone(), warm.final_gas, cycles * 0.04)
-            .expect("ok");
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
-        let t = s
-            .run_with_tangent()
-            .expect("runs")
-            .expect("inside the guards");
-        let n = ALLOCATIONS.load(Ordering::Relaxed) - before;
-        drop(t);
-        n
-    };
-    // Twice each: the first tangent run of a clone may discretize the cycle's cut pieces.
-    let (one, three) = (count(1.0), count(3.0));
-    let (one, three) = (one.min(count(1.0)), three.min(count(3.0)));
-    assert_eq!(
-        one, three,
-        "allocations: {one} for one cycle, {three} for three"
-    );
+    // The dense tangent (the default at this size) and the modal one (its basis and the blocks
+    // of the cached piece lengths built before the marching).
+    for kernel in [TangentKernel::Auto, TangentKernel::Modal] {
+        let count = |cycles: f64| {
+            let mut s = sim.clone();
+            s.restart_from(warm.final_state.clone(), warm.final_gas, cycles * 0.04)
+                .expect("ok");
+            let before = ALLOCATIONS.load(Ordering::Relaxed);
+            let t = s
+                .run_with_tangent_using(kernel)
+                .expect("runs")
+                .expect("inside the guards");
+            let n = ALLOCATIONS.load(Ordering::Relaxed) - before;
+            assert_eq!(t.modal_basis, kernel == TangentKernel::Modal);
+            drop(t);
+            n
+        };
+        // Twice each: the first tangent run of a clone may discretize the cycle's cut pieces.
+        let (one, three) = (count(1.0), count(3.0));
+        let (one, three) = (one.min(count(1.0)), three.min(count(3.0)));
+        assert_eq!(
+            one, three,
+            "{kernel:?}: allocations: {one} for one cycle, {three} for three"
+        );
+    }
 }
