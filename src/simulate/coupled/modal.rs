@@ -46,6 +46,8 @@ pub struct ModalBasis {
     pitch_t: Vec<f64>,
     rate_t: Vec<f64>,
     steps: Vec<ModalStep>,
+    /// Whether the CPU has AVX2 and FMA (the loops' fused copy).
+    fused: bool,
 }
 
 /// `D(τ)` by its blocks, `T⁻¹ Γ(τ)` and the free outputs' rows `c T D(τ)`.
@@ -154,6 +156,7 @@ impl ModalBasis {
             pitch_t,
             rate_t,
             steps: Vec::new(),
+            fused: fused_available(),
         })
     }
 
@@ -248,29 +251,87 @@ impl ModalBasis {
     /// transition `step` of [`Self::step_index`]).
     pub fn free_outputs(&self, step: usize, y: &Mat<f64>, dfp: &mut [f64], dfr: &mut [f64]) {
         let s = &self.steps[step];
-        for (c, (p, r)) in dfp.iter_mut().zip(dfr.iter_mut()).enumerate() {
-            (*p, *r) = dot2(&s.pitch_d, &s.rate_d, y.col_as_slice(c));
+        #[cfg(target_arch = "x86_64")]
+        if self.fused {
+            // SAFETY: `fused` is set only where the CPU has AVX2 and FMA.
+            unsafe { free_outputs_fused(s, y, dfp, dfr) };
+            return;
         }
+        free_outputs_body::<false>(s, y, dfp, dfr);
     }
 
     /// `δy ← D δy + (T⁻¹ Γ) δM` for every column (`du` its moment tangent).
     pub fn advance(&self, step: usize, y: &mut Mat<f64>, du: &[f64]) {
         let s = &self.steps[step];
-        let p = self.pairs;
-        for (c, &du) in du.iter().enumerate() {
-            let col = y.col_as_slice_mut(c);
-            let (u, rest) = col.split_at_mut(p);
-            let (v, w) = rest.split_at_mut(p);
-            let (gu, rest) = s.g.split_at(p);
-            let (gv, gw) = rest.split_at(p);
-            for k in 0..p {
-                let (uk, vk) = (u[k], v[k]);
-                u[k] = s.a[k] * uk + s.b[k] * vk + gu[k] * du;
-                v[k] = s.c[k] * uk + s.d[k] * vk + gv[k] * du;
-            }
-            for k in 0..self.reals {
-                w[k] = s.e[k] * w[k] + gw[k] * du;
-            }
+        #[cfg(target_arch = "x86_64")]
+        if self.fused {
+            // SAFETY: as in `free_outputs`.
+            unsafe { advance_fused(s, self.pairs, y, du) };
+            return;
+        }
+        advance_body::<false>(s, self.pairs, y, du);
+    }
+}
+
+/// Whether the fused copies of the loops can run (AVX2 and FMA, detected at run time; the
+/// fused sums round once per multiply-add, so results differ from the plain copy's at
+/// round-off, as the stepper's fused kernels do).
+fn fused_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// `a b + c`, fused where `FUSED` (only in a copy compiled with FMA).
+#[inline(always)]
+fn madd<const FUSED: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FUSED { a.mul_add(b, c) } else { a * b + c }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn free_outputs_fused(s: &ModalStep, y: &Mat<f64>, dfp: &mut [f64], dfr: &mut [f64]) {
+    free_outputs_body::<true>(s, y, dfp, dfr);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn advance_fused(s: &ModalStep, pairs: usize, y: &mut Mat<f64>, du: &[f64]) {
+    advance_body::<true>(s, pairs, y, du);
+}
+
+#[inline(always)]
+fn free_outputs_body<const FUSED: bool>(
+    s: &ModalStep,
+    y: &Mat<f64>,
+    dfp: &mut [f64],
+    dfr: &mut [f64],
+) {
+    for (c, (p, r)) in dfp.iter_mut().zip(dfr.iter_mut()).enumerate() {
+        (*p, *r) = dot2::<FUSED>(&s.pitch_d, &s.rate_d, y.col_as_slice(c));
+    }
+}
+
+#[inline(always)]
+fn advance_body<const FUSED: bool>(s: &ModalStep, p: usize, y: &mut Mat<f64>, du: &[f64]) {
+    let (gu, rest) = s.g.split_at(p);
+    let (gv, gw) = rest.split_at(p);
+    for (c, &du) in du.iter().enumerate() {
+        let col = y.col_as_slice_mut(c);
+        let (u, rest) = col.split_at_mut(p);
+        let (v, w) = rest.split_at_mut(p);
+        for k in 0..p {
+            let (uk, vk) = (u[k], v[k]);
+            u[k] = madd::<FUSED>(s.a[k], uk, madd::<FUSED>(s.b[k], vk, gu[k] * du));
+            v[k] = madd::<FUSED>(s.c[k], uk, madd::<FUSED>(s.d[k], vk, gv[k] * du));
+        }
+        for ((wk, &e), &g) in w.iter_mut().zip(&s.e).zip(gw) {
+            *wk = madd::<FUSED>(e, *wk, g * du);
         }
     }
 }
@@ -316,8 +377,8 @@ fn balance(a: MatRef<'_, f64>) -> Vec<f64> {
 }
 
 /// `(a·x, b·x)` with four partial sums each (vectorizable without reordering a single sum).
-#[inline]
-fn dot2(a: &[f64], b: &[f64], x: &[f64]) -> (f64, f64) {
+#[inline(always)]
+fn dot2<const FUSED: bool>(a: &[f64], b: &[f64], x: &[f64]) -> (f64, f64) {
     let (mut sa, mut sb) = ([0.0; 4], [0.0; 4]);
     let n4 = x.len() / 4 * 4;
     for ((ca, cb), cx) in a[..n4]
@@ -326,13 +387,13 @@ fn dot2(a: &[f64], b: &[f64], x: &[f64]) -> (f64, f64) {
         .zip(x[..n4].chunks_exact(4))
     {
         for i in 0..4 {
-            sa[i] += ca[i] * cx[i];
-            sb[i] += cb[i] * cx[i];
+            sa[i] = madd::<FUSED>(ca[i], cx[i], sa[i]);
+            sb[i] = madd::<FUSED>(cb[i], cx[i], sb[i]);
         }
     }
     for i in n4..x.len() {
-        sa[i - n4] += a[i] * x[i];
-        sb[i - n4] += b[i] * x[i];
+        sa[i - n4] = madd::<FUSED>(a[i], x[i], sa[i - n4]);
+        sb[i - n4] = madd::<FUSED>(b[i], x[i], sb[i - n4]);
     }
     (
         (sa[0] + sa[1]) + (sa[2] + sa[3]),
