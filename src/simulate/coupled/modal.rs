@@ -19,7 +19,9 @@
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
 
-use crate::simulate::stepper::{SAME_LENGTH_TOLERANCE, StepLength, StructuralStepper};
+use crate::simulate::stepper::{
+    CACHE_CAPACITY, SAME_LENGTH_TOLERANCE, StepLength, StructuralStepper,
+};
 
 /// The largest `‖T‖₁ ‖T⁻¹‖₁` accepted.
 pub const CONDITION_LIMIT: f64 = 1e8;
@@ -183,6 +185,11 @@ impl ModalBasis {
             return Some(i);
         }
         let step = self.block_transition(stepper, l)?;
+        // As many as the stepper keeps, and the full step (a ramped DC moves the cut lengths
+        // every cycle); an index is used only within its piece.
+        if self.steps.len() == CACHE_CAPACITY + 1 {
+            self.steps.remove(0);
+        }
         self.steps.push(step);
         Some(self.steps.len() - 1)
     }
