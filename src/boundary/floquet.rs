@@ -109,7 +109,7 @@ pub struct FloquetOptions {
     /// rest (a run that diverges from rest while a stable orbit exists counts as unstable
     /// without continuation), and on the clamped fin (20 DCs, no friction) it moved the
     /// boundary at DC 55 % and 60 % by 0.16 and 0.20 m/s (docs/performance.md), beyond the
-    /// search's 0.05 m/s; it cut the search's time about fourfold.
+    /// search's 0.05 m/s.
     pub continuation: bool,
 }
 
