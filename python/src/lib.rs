@@ -122,25 +122,16 @@ impl Model {
         schedule_1: Option<Vec<(f64, f64)>>,
         schedule_2: Option<Vec<(f64, f64)>>,
     ) -> PyResult<(String, Bound<'py, PyDict>)> {
-        use pneuflutter::analysis::checks::schedule;
-        use pneuflutter::pneumatic::DutySchedule;
-        let one = |name: &str, points: &Option<Vec<(f64, f64)>>| match points {
-            Some(p) => schedule(name, p).map_err(ModelError::new_err),
-            None => Ok(DutySchedule::Constant(0.0)),
-        };
-        let schedules = if schedule_1.is_some() || schedule_2.is_some() {
-            if dc.is_some() {
-                return Err(ModelError::new_err(
-                    "dc: not with schedule_1 / schedule_2 (a schedule replaces the step); allowed is one of them",
-                ));
-            }
-            Some([
-                one("schedule_1", &schedule_1)?,
-                one("schedule_2", &schedule_2)?,
-            ])
-        } else {
-            None
-        };
+        if dc.is_some() && (schedule_1.is_some() || schedule_2.is_some()) {
+            return Err(ModelError::new_err(
+                "dc: not with schedule_1 / schedule_2 (a schedule replaces the step); allowed is one of them",
+            ));
+        }
+        let schedules = pneuflutter::analysis::checks::schedules(
+            ["schedule_1", "schedule_2"],
+            [schedule_1.as_deref(), schedule_2.as_deref()],
+        )
+        .map_err(ModelError::new_err)?;
         let request = SimulateRequest {
             velocity_m_s: velocity,
             dc_percent: dc,

@@ -406,6 +406,11 @@ pub fn paper_duty_cycles() -> Vec<f64> {
     (1..=20).map(|k| 5.0 * k as f64).collect()
 }
 
+/// The vented equilibrium (DC 0) and the paper's duty cycles, percent (0, 5, …, 100).
+pub fn all_duty_cycles() -> Vec<f64> {
+    (0..=20).map(|k| 5.0 * k as f64).collect()
+}
+
 impl BoundarySearch {
     /// The defaults for `model`: its `[analysis]` sweep and run, the paper's steps, 0.05 m/s.
     pub fn of_model(model: &Model) -> Self {

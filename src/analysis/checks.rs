@@ -173,3 +173,19 @@ pub fn schedule(
     }
     Ok(crate::pneumatic::DutySchedule::PiecewiseLinear(out))
 }
+
+/// The schedules of cylinders 1 and 2 ([`schedule`], `names` their options): `None` when
+/// neither is given (the command is a step); a cylinder without one vents.
+pub fn schedules(
+    names: [&str; 2],
+    points: [Option<&[(f64, f64)]>; 2],
+) -> Result<Option<[crate::pneumatic::DutySchedule; 2]>, String> {
+    if points.iter().all(Option::is_none) {
+        return Ok(None);
+    }
+    let one = |i: usize| match points[i] {
+        Some(p) => schedule(names[i], p),
+        None => Ok(crate::pneumatic::DutySchedule::Constant(0.0)),
+    };
+    Ok(Some([one(0)?, one(1)?]))
+}

@@ -238,7 +238,7 @@ pub fn equivalent(
     let dcs = r
         .dc_percent
         .clone()
-        .unwrap_or_else(|| (0..=20).map(|k| 5.0 * k as f64).collect());
+        .unwrap_or_else(super::boundary::all_duty_cycles);
     super::checks::duty_cycles(&dcs, n.dc).map_err(refuse)?;
     let u_ref = r
         .velocity_m_s

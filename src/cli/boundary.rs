@@ -101,12 +101,9 @@ pub struct Args {
 
 /// The CSV header: the row's field names.
 pub(crate) fn header() -> String {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let _ = w.serialize(Row::failed(0.0, false, String::new()));
-    let text = String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default();
-    text.lines()
-        .next()
-        .map_or(String::new(), |l| format!("{l}\n"))
+    let bytes =
+        pneuflutter::output::records_csv::<Row>(Path::new("boundary.csv"), &[]).unwrap_or_default();
+    String::from_utf8(bytes).unwrap_or_default()
 }
 
 /// One CSV line of a row (numbers in their shortest exact form, text quoted as needed).
@@ -178,7 +175,7 @@ pub(crate) fn row_note(r: &Row) -> String {
 pub(crate) fn duty_cycles(list: Option<&Vec<f64>>) -> Result<Vec<f64>> {
     let dcs = list
         .cloned()
-        .unwrap_or_else(|| (0..=20).map(|k| 5.0 * k as f64).collect());
+        .unwrap_or_else(pneuflutter::analysis::boundary::all_duty_cycles);
     pneuflutter::analysis::checks::duty_cycles(&dcs, "--dc").map_err(anyhow::Error::msg)?;
     Ok(dcs)
 }

@@ -14,7 +14,6 @@ use anyhow::{Context, Result};
 use pneuflutter::analysis::simulation::{
     MissileResponse, SimulateNames, SimulateReport, SimulateRequest, simulate_model,
 };
-use pneuflutter::pneumatic::DutySchedule;
 use pneuflutter::report::plot::Plot;
 use pneuflutter::report::write_json;
 use pneuflutter::simulate::SimulationResult;
@@ -59,11 +58,11 @@ pub struct Args {
     pub out: Option<PathBuf>,
 }
 
-/// A `time_s:dc_percent` list as a piecewise-linear schedule (fractions), checked
-/// ([`pneuflutter::analysis::checks::schedule`]); none: the cylinder vents.
-fn schedule(flag: &str, points: Option<&Vec<String>>) -> Result<DutySchedule> {
+/// A `time_s:dc_percent` list as `(time_s, dc_percent)` points (checked by
+/// [`pneuflutter::analysis::checks::schedules`]).
+fn schedule_points(flag: &str, points: Option<&Vec<String>>) -> Result<Option<Vec<(f64, f64)>>> {
     let Some(points) = points else {
-        return Ok(DutySchedule::Constant(0.0));
+        return Ok(None);
     };
     let mut pairs = Vec::with_capacity(points.len());
     for p in points {
@@ -75,7 +74,7 @@ fn schedule(flag: &str, points: Option<&Vec<String>>) -> Result<DutySchedule> {
         };
         pairs.push(pair);
     }
-    pneuflutter::analysis::checks::schedule(flag, &pairs).map_err(anyhow::Error::msg)
+    Ok(Some(pairs))
 }
 
 /// Write the CSV, the plots and the summary into `dir`.
@@ -138,14 +137,16 @@ fn write_outputs(
 
 pub fn run(a: Args) -> Result<()> {
     let model = super::load_model(&a.model)?;
-    let schedules = if a.schedule_1.is_some() || a.schedule_2.is_some() {
-        Some([
-            schedule("--schedule-1", a.schedule_1.as_ref())?,
-            schedule("--schedule-2", a.schedule_2.as_ref())?,
-        ])
-    } else {
-        None
-    };
+    let names = ["--schedule-1", "--schedule-2"];
+    let points = [
+        schedule_points(names[0], a.schedule_1.as_ref())?,
+        schedule_points(names[1], a.schedule_2.as_ref())?,
+    ];
+    let schedules = pneuflutter::analysis::checks::schedules(
+        names,
+        [points[0].as_deref(), points[1].as_deref()],
+    )
+    .map_err(anyhow::Error::msg)?;
     let request = SimulateRequest {
         velocity_m_s: a.velocity,
         dc_percent: a.dc,

@@ -10,13 +10,14 @@ use std::path::PathBuf;
 
 use faer::Mat;
 
+use crate::aero::piston::PistonAero;
 use crate::aero::unsteady::mach_tables::MachTables;
 use crate::aero::unsteady::tabulated::TabulatedQ;
 use crate::linalg::zoh::discretize;
 use crate::model::Model;
 use crate::nastran::op4::Op4Matrix;
 use crate::output::files::write_atomic;
-use crate::system::AeroelasticSystem;
+use crate::system::{AeroelasticSystem, SystemAero};
 
 use super::export::{
     Exported, ModalModelFile, ModalOp4, modal_model_toml, write_export, write_export_op4,
@@ -120,6 +121,13 @@ pub enum ExportError {
     Op4(#[from] crate::nastran::op4::Op4Error),
 }
 
+/// Where the exported `Q(ik)` comes from: piston theory at the export velocity, or the
+/// model's own tables.
+enum AeroSource<'a> {
+    Piston(PistonAero),
+    Tabulated(&'a MachTables),
+}
+
 /// The error of a failed step `what`, with its cause.
 fn failed<E: std::error::Error + Send + Sync + 'static>(
     what: impl Into<String>,
@@ -196,8 +204,8 @@ pub fn export(model: &Model, r: &ExportRequest) -> Result<ExportSummary, ExportE
     let piston_theory = sys.piston_theory();
     // Piston theory at the export velocity; a tabulated model (Theodorsen, a `.qtab`, strip
     // theory) exports its own tables and the lag-state system of Eq 4-5 in Eq 9.
-    let (ss, piston) = match piston_theory {
-        Some(_) => {
+    let (ss, source) = match &sys.aero {
+        SystemAero::Piston { .. } => {
             if !(r.velocity_m_s.is_finite() && r.velocity_m_s > sound) {
                 return Err(refuse(format!(
                     "{} {}: allowed is a supersonic velocity above {sound:.1} m/s at {} m (piston theory needs M > 1)",
@@ -205,26 +213,28 @@ pub fn export(model: &Model, r: &ExportRequest) -> Result<ExportSummary, ExportE
                 )));
             }
             let (ss, aero) = sys.state_space_at(r.velocity_m_s)?;
-            (ss, Some(aero))
+            (ss, AeroSource::Piston(aero))
         }
-        None => {
+        SystemAero::Rational { tables, .. } => {
             if r.table_velocities_m_s.is_some() {
                 return Err(refuse(format!(
                     "{}: the model's aerodynamics are tabulated already (its own tables are exported); allowed with a piston-theory model",
                     n.table_velocities
                 )));
             }
-            (sys.time_state_space(r.velocity_m_s)?, None)
+            (
+                sys.time_state_space(r.velocity_m_s)?,
+                AeroSource::Tabulated(tables),
+            )
         }
     };
-    let model_tables = match &sys.aero {
-        crate::system::SystemAero::Rational { tables, .. } => Some(tables),
-        crate::system::SystemAero::Piston { .. } => None,
+    let reference_semichord_m = match &source {
+        AeroSource::Piston(aero) => aero.q.reference_semichord_m,
+        AeroSource::Tabulated(t) => t.reference_semichord_m(),
     };
-    let reference_semichord_m = match (&piston, model_tables) {
-        (Some(aero), _) => aero.q.reference_semichord_m,
-        (None, Some(t)) => t.reference_semichord_m(),
-        (None, None) => unreachable!("a system without piston theory has tables"),
+    let piston = match &source {
+        AeroSource::Piston(aero) => Some(aero),
+        AeroSource::Tabulated(_) => None,
     };
     let d = discretize(&ss.a, &ss.b, dt).map_err(failed("discretizing the state space"))?;
     let (mach, fp) = sys.flight_point(r.velocity_m_s);
@@ -328,15 +338,13 @@ pub fn export(model: &Model, r: &ExportRequest) -> Result<ExportSummary, ExportE
     }
     // Piston theory is linear in k, so any grid from k = 0 reproduces it exactly.
     let ks: Vec<f64> = (0..=8).map(|i| 0.25 * f64::from(i)).collect();
-    let tables = match (&r.table_velocities_m_s, &piston) {
-        (_, None) => Ok(model_tables
-            .expect("a system without piston theory has tables")
-            .clone()),
-        (None, Some(aero)) => MachTables::new(vec![
+    let tables = match (&r.table_velocities_m_s, &source) {
+        (_, AeroSource::Tabulated(t)) => Ok((*t).clone()),
+        (None, AeroSource::Piston(aero)) => MachTables::new(vec![
             TabulatedQ::from_piston(&aero.q, mach, ks)
                 .map_err(failed("tabulating the piston-theory Q(ik)"))?,
         ]),
-        (Some(us), Some(_)) => {
+        (Some(us), AeroSource::Piston(_)) => {
             if us.iter().any(|u| !u.is_finite()) || us.windows(2).any(|w| w[1] <= w[0]) {
                 return Err(refuse(format!(
                     "{}: allowed is an increasing list of velocities, m/s",
