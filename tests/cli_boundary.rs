@@ -95,8 +95,8 @@ fn floquet_and_damping_criteria_agree_at_dc_40() {
     // laws are refused per row with the reason.
     let sign = edited_example(
         "floquet_sign_law",
-        "oring_assembly_pressure_pa = 7.5e5",
-        "oring_assembly_pressure_pa = 7.5e5\nfriction_law = \"sign\"",
+        "oring_assembly_pressure_pa = 7.0e5",
+        "oring_assembly_pressure_pa = 7.0e5\nfriction_law = \"sign\"",
     );
     let out = bin()
         .args([

@@ -66,6 +66,40 @@ fn reproduce_writes_every_figure_and_the_statements_table() {
         5,
         "The minimal flutter velocities are reached at DC = 25-40 %",
     );
+    // Issue 15: the friction curve of the recalibrated O-ring (7 bar, 6 s runs with friction).
+    holds(
+        2,
+        "With friction (f1 = 0.06, f2 = 0.08) the saw-tooth amplitudes",
+    );
+    holds(5, "The friction flutter velocities are larger");
+    holds(5, "With friction the flutter velocity is more sensitive");
+    // The exact (Floquet) boundary of the stick-slip orbit within 1 % of the paper criterion's
+    // at every DC (measured: 0.0-0.11 %, 0.81 % at DC 35 %, where runs from rest beat from
+    // 655 m/s while the period-1 orbit stays stable to 659.3 m/s: docs/boundaries.md).
+    let curve = |name: &str| -> Vec<(f64, f64)> {
+        std::fs::read_to_string(dir.join(name))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let (d, u) = l.split_once(',').unwrap();
+                (d.parse().unwrap(), u.parse().unwrap())
+            })
+            .collect()
+    };
+    let (paper, exact) = (
+        curve("fig05_paper_friction.csv"),
+        curve("fig05_floquet_friction.csv"),
+    );
+    assert_eq!(paper.len(), 20, "{paper:?}");
+    assert_eq!(exact.len(), 20, "every DC resolved: {exact:?}");
+    for ((d, a), (e, b)) in paper.iter().zip(&exact) {
+        assert_eq!(d, e);
+        assert!(
+            (b / a - 1.0).abs() < 0.01,
+            "DC {d} %: Floquet {b}, paper {a}"
+        );
+    }
     holds(6, "The max-P/V equivalent spring is conservative");
     holds(7, "The fin pitch frequency increases");
     holds(8, "Reducing the rear chordwise stiffness");

@@ -25,7 +25,7 @@ fn the_oring_assembly_pressure_is_the_p_s_of_the_static_friction_term() {
     // pressure, to the bit; P_s = 0 is the same run as f₁ = 0, to the bit. Measured on the fin at
     // 500 m/s: with P_s = the supply the fin is locked (saw tooth 0.01 % of the frictionless
     // one), with P_s = 0 it is 78 % (DC 20) and 32 % (DC 40) of it.
-    let anchor = "oring_assembly_pressure_pa = 7.5e5";
+    let anchor = "oring_assembly_pressure_pa = 7.0e5";
     let supply = edited_example("oring_absent", anchor, "");
     let same = edited_example(
         "oring_supply",
@@ -55,9 +55,9 @@ fn edited_example_of_text(path: &str, from: &str, to: &str) -> String {
 
 #[test]
 fn the_reference_friction_saw_tooth_is_20_to_70_percent_of_the_frictionless_one() {
-    // Issue 15's calibration target on the shipped fin (O-ring pressure 7.5 bar), 500 m/s:
-    // the paper's "significantly smaller than those with no friction" but present. Measured:
-    // 57.7 % at DC 20 %, 24.2 % at DC 40 %.
+    // Issue 15's calibration target on the shipped fin (O-ring pressure 7 bar, 6 s runs with
+    // friction), 500 m/s: the paper's "significantly smaller than those with no friction" but
+    // present. Measured: 61.2 % at DC 20 %, 25.6 % at DC 40 %.
     let fin = common::example("clamped_fin.toml");
     for dc in ["20", "40"] {
         let with = simulate(&fin, dc)["pitch_peak_to_peak_deg"]
@@ -77,7 +77,7 @@ fn the_reference_friction_saw_tooth_is_20_to_70_percent_of_the_frictionless_one(
 
 /// `simulate` at 500 m/s with friction on a model with the given `[actuator]` friction lines.
 fn with_friction_lines(tag: &str, lines: &str, dc: &str) -> serde_json::Value {
-    let m = edited_example(tag, "oring_assembly_pressure_pa = 7.5e5", lines);
+    let m = edited_example(tag, "oring_assembly_pressure_pa = 7.0e5", lines);
     simulate(&m, dc)
 }
 
@@ -138,7 +138,7 @@ fn bad_friction_keys_name_the_file_the_key_and_the_allowed_values() {
             ["actuator.oring_assembly_pressure_pa", "0 to"],
         ),
     ] {
-        let m = edited_example(tag, "oring_assembly_pressure_pa = 7.5e5", line);
+        let m = edited_example(tag, "oring_assembly_pressure_pa = 7.0e5", line);
         let err = common::failure(&["simulate", &m, "--velocity", "500", "--friction"]);
         assert!(
             err.contains("model.toml") && !err.contains("panicked"),
@@ -224,4 +224,120 @@ fn the_floquet_boundary_with_friction_is_the_paper_criterion_s_within_one_percen
         );
     }
     assert_eq!(f["boundary"][0]["departure"], "complex_pair", "{f}");
+}
+
+/// `boundary --criterion paper --dc 40` from 500 m/s, with `extra` flags: (no friction,
+/// friction) boundaries, m/s.
+fn boundary_40(extra: &[&str]) -> (f64, f64) {
+    let fin = common::example("clamped_fin.toml");
+    let mut args = vec![
+        "boundary",
+        &fin,
+        "--both-friction",
+        "--dc",
+        "40",
+        "--velocity-start",
+        "500",
+        "--json",
+    ];
+    args.extend_from_slice(extra);
+    let v = json(&args);
+    let rows = v["boundary"].as_array().unwrap();
+    let at = |friction: bool| {
+        rows.iter().find(|r| r["friction"] == friction).unwrap()["flutter_velocity_m_s"]
+            .as_f64()
+            .unwrap()
+    };
+    (at(false), at(true))
+}
+
+#[test]
+fn a_friction_damped_fin_is_stable_to_small_disturbances_and_unstable_to_large_ones() {
+    // Issue 15's amplitude dependence (docs/boundaries.md, "Amplitude dependence"), on the
+    // shipped fin at DC 40 %, paper criterion. Without friction the boundary does not depend on
+    // the initial pitch (a linear structure on a smooth gas spring: the orbit attracts every
+    // start inside the guard). With friction it falls with the disturbance, towards the vented
+    // fin's boundary (DC 0, 581.5 m/s, docs/boundaries.md): a pitch whose aerodynamic moment
+    // breaks the O-ring's hold sets the fin fluttering in the first cycle, before the cylinder
+    // has filled. Measured: 540 m/s for 0 and 2°; 851 → 750 (0.5°) → 661 (1°) → 607 (2°) with
+    // friction.
+    let (free, held) = boundary_40(&[]);
+    let (free_2, held_2) = boundary_40(&["--disturbance-deg", "2"]);
+    let (_, held_half) = boundary_40(&["--disturbance-deg", "0.5"]);
+    assert!((free_2 - free).abs() <= 1.0, "{free} {free_2}");
+    assert!(
+        held > held_half + 50.0 && held_half > held_2 + 50.0,
+        "{held} {held_half} {held_2}"
+    );
+    assert!(held_2 > 581.5 && held_2 > free, "{held_2}");
+}
+
+#[test]
+fn a_pitch_disturbance_starts_the_fin_pitched_or_is_refused_with_the_option_named() {
+    // The initial pitch is the fin's rigid rotation about the hinge: the history starts there.
+    let fin = common::example("clamped_fin.toml");
+    let dir = common::scratch("disturbed_step");
+    common::succeed(&[
+        "simulate",
+        &fin,
+        "--velocity",
+        "500",
+        "--dc",
+        "40",
+        "--disturbance-deg",
+        "-1.5",
+        "--duration",
+        "0.5",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let csv = std::fs::read_to_string(dir.join("time_history.csv")).unwrap();
+    let first: Vec<f64> = csv
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|c| c.parse().unwrap())
+        .collect();
+    assert_eq!(
+        (first[0], first[1], first[2]),
+        (0.0, -1.5, 0.0),
+        "t, pitch, rate: {first:?}"
+    );
+    for (args, must) in [
+        (
+            vec![
+                "simulate",
+                &fin,
+                "--velocity",
+                "500",
+                "--disturbance-deg",
+                "25",
+            ],
+            ["--disturbance-deg 25", "analysis.pitch_limit_deg"],
+        ),
+        (
+            vec![
+                "boundary",
+                &fin,
+                "--criterion",
+                "floquet",
+                "--disturbance-deg",
+                "1",
+            ],
+            [
+                "--disturbance-deg 1 with the Floquet criterion",
+                "paper or damping",
+            ],
+        ),
+        (
+            vec!["boundary", &fin, "--dc", "0,40", "--disturbance-deg", "1"],
+            ["--disturbance-deg 1 at DC 0", "pulsed duty cycles"],
+        ),
+    ] {
+        let e = common::failure(&args);
+        for m in must {
+            assert!(e.contains(m), "{args:?}: {e}");
+        }
+    }
 }

@@ -339,7 +339,7 @@ fn with_friction_the_tangent_run_is_the_run_and_its_jacobian_the_central_differe
     // slip: the capacity's own derivative). References: `run` itself (the primal, bit for bit)
     // and central differences of the one-cycle map (`stability::floquet::monodromy`), at a
     // state of the steady stick-slip saw tooth of the shipped fin (DC 40 %, 800 m/s, O-ring
-    // 7.5 bar), after a 1 s run.
+    // 7 bar), after a 1 s run.
     let (sys, options) = clamped_fin();
     let options = SimulationOptions {
         friction: true,
@@ -415,9 +415,13 @@ fn with_friction_the_tangent_run_is_the_run_and_its_jacobian_the_central_differe
         );
         worst.push((entry / norm, mu));
     }
-    // Measured: 1.6e-8 (h = 1e-6) and 1.9e-7 (1e-7, the differences' noise) of the largest
-    // entry; max|μ| 0.3567405 both ways to 3e-8.
-    assert!(worst[0].0 < 1e-7 && worst[0].1 < 1e-7, "{worst:?}");
+    // Measured (O-ring 7 bar): 9.7e-9 (h = 1e-6) and 1.7e-7 (1e-7, the differences' noise) of
+    // the largest entry; max|μ| 0.399276380 exact and 0.3992751 by the differences. The
+    // multiplier amplifies the differences' entry noise: from the same orbit's state after
+    // 1.2 s and 1.6 s the exact max|μ| is 0.399276380 again (9 digits) while the differences
+    // give 0.3992738 and 0.3992754 (scatter 2.6e-6; with the 7.5 bar O-ring of session 8 the
+    // two agreed to 3e-8). The bound on |μ| is the differences' scatter, 1e-5.
+    assert!(worst[0].0 < 1e-7 && worst[0].1 < 1e-5, "{worst:?}");
 }
 
 fn options_dt(sim: &pneuflutter::simulate::CoupledSimulation) -> f64 {

@@ -234,15 +234,17 @@ class Model:
         return ModesResult(self._core.modes_json(pitch_stiffness))
 
     def simulate(self, velocity, dc=None, duration=None, dt=None, friction=False,
-                 schedule_1=None, schedule_2=None):
+                 schedule_1=None, schedule_2=None, disturbance_deg=None):
         """The coupled nonlinear time response (as ``pneuflutter simulate``): a DC step at
         t = 0 (DC in percent, default the model's; negative drives cylinder 2), or duty-cycle
         schedules of cylinder 1 (nose-up) and 2 (nose-down) as ``[(time_s, dc_percent), ...]``
         points, piecewise linear, sampled at each PWM cycle start (a cylinder without one
-        vents). The GIL is released while it runs."""
+        vents); ``disturbance_deg`` pitches the fin at its hinge at t = 0 (default at rest).
+        The GIL is released while it runs."""
         pts = lambda s: None if s is None else [(float(t), float(d)) for t, d in s]  # noqa: E731
         text, history = self._core.simulate_json(velocity, dc, duration, dt, friction,
-                                                 pts(schedule_1), pts(schedule_2))
+                                                 pts(schedule_1), pts(schedule_2),
+                                                 disturbance_deg)
         return SimulationResult(text, history)
 
     def flutter(self, method="root-locus", pitch_stiffness=None, velocity_min=None,
@@ -253,10 +255,12 @@ class Model:
             method, pitch_stiffness, velocity_min, velocity_max, velocity_points))
 
     def boundary(self, dc=None, criterion="paper", friction=False, velocity_start=None,
-                 velocity_max=None, steps=None, tolerance=None, duration=None, dt=None):
+                 velocity_max=None, steps=None, tolerance=None, duration=None, dt=None,
+                 disturbance_deg=None):
         """The nonlinear flutter boundary over duty cycles (as ``pneuflutter boundary``; DC in
         percent, default 5-100; ``criterion`` "paper", "damping" or "floquet"; ``friction``
-        False, True or "both"); duty cycles in parallel, the GIL released while it runs."""
+        False, True or "both"; ``disturbance_deg`` the fin's initial pitch of every run, the
+        paper and damping criteria); duty cycles in parallel, the GIL released while it runs."""
         cases = {False: "off", True: "on", "both": "both"}
         if not isinstance(friction, (bool, str)) or friction not in cases:
             raise ModelError(f"friction {friction!r}: allowed are False, True and \"both\"")
@@ -266,7 +270,7 @@ class Model:
             steps = tuple(float(s) for s in steps)
         return BoundaryResult(self._core.boundary_json(
             dc, criterion, cases[friction], velocity_start, velocity_max, steps, tolerance,
-            duration, dt))
+            duration, dt, disturbance_deg))
 
     def equivalent(self, dc=None, velocity=None, with_nonlinear=False, velocity_start=None):
         """The equivalent linear system of Eq 17 (as ``pneuflutter equivalent``; DC in

@@ -109,7 +109,7 @@ impl Model {
     /// The coupled time simulation after a DC step: the `simulate --json` object as JSON text,
     /// and the history as NumPy arrays (the columns of `time_history.csv`, `modal` as an
     /// array modes × samples, and a missile's `body_heave_m`, `body_pitch_deg`).
-    #[pyo3(signature = (velocity, dc = None, duration = None, dt = None, friction = false, schedule_1 = None, schedule_2 = None))]
+    #[pyo3(signature = (velocity, dc = None, duration = None, dt = None, friction = false, schedule_1 = None, schedule_2 = None, disturbance_deg = None))]
     #[allow(clippy::too_many_arguments)]
     fn simulate_json<'py>(
         &self,
@@ -121,6 +121,7 @@ impl Model {
         friction: bool,
         schedule_1: Option<Vec<(f64, f64)>>,
         schedule_2: Option<Vec<(f64, f64)>>,
+        disturbance_deg: Option<f64>,
     ) -> PyResult<(String, Bound<'py, PyDict>)> {
         if dc.is_some() && (schedule_1.is_some() || schedule_2.is_some()) {
             return Err(ModelError::new_err(
@@ -139,6 +140,7 @@ impl Model {
             duration_s: duration,
             time_step_s: dt,
             friction,
+            disturbance_deg,
             names: SimulateNames::KEYWORDS,
         };
         let report = py.detach(|| {
@@ -211,7 +213,7 @@ impl Model {
 
     /// The nonlinear flutter boundary over duty cycles (the `boundary --json` object, as JSON
     /// text): `criterion` "paper", "damping" or "floquet"; `friction` "off", "on" or "both".
-    #[pyo3(signature = (dc = None, criterion = "paper", friction = "off", velocity_start = None, velocity_max = None, steps = None, tolerance = None, duration = None, dt = None))]
+    #[pyo3(signature = (dc = None, criterion = "paper", friction = "off", velocity_start = None, velocity_max = None, steps = None, tolerance = None, duration = None, dt = None, disturbance_deg = None))]
     #[allow(clippy::too_many_arguments)]
     fn boundary_json(
         &self,
@@ -225,6 +227,7 @@ impl Model {
         tolerance: Option<f64>,
         duration: Option<f64>,
         dt: Option<f64>,
+        disturbance_deg: Option<f64>,
     ) -> PyResult<String> {
         use pneuflutter::analysis::boundary::{
             BoundaryNames, BoundaryRequest, Criterion, FrictionCases, boundary,
@@ -254,6 +257,7 @@ impl Model {
             tolerance_m_s: tolerance,
             duration_s: duration,
             time_step_s: dt,
+            disturbance_deg,
             names: BoundaryNames::KEYWORDS,
         };
         py.detach(|| {

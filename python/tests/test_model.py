@@ -131,6 +131,17 @@ def test_simulate_refusals_name_the_keyword(examples):
         pneuflutter.Model.load(examples / "panel_ssss.toml").simulate(500.0)
 
 
+def test_a_pitch_disturbance_equals_the_cli_and_starts_the_fin_pitched(examples):
+    path = examples / "clamped_fin.toml"
+    m = pneuflutter.Model.load(path)
+    r = m.simulate(500.0, dc=40.0, duration=0.5, friction=True, disturbance_deg=-1.5)
+    assert r.to_dict() == cli_json("simulate", path, "--velocity", 500, "--dc", 40,
+                                   "--duration", 0.5, "--friction", "--disturbance-deg", -1.5)
+    assert r.history["fin_pitch_deg"][0] == -1.5
+    with pytest.raises(pneuflutter.ModelError, match="disturbance_deg 1 with the Floquet"):
+        m.boundary(dc=40, criterion="floquet", disturbance_deg=1.0)
+
+
 def test_simulate_schedules_equal_the_cli(examples):
     path = examples / "clamped_fin.toml"
     m = pneuflutter.Model.load(path)

@@ -385,7 +385,7 @@ impl BoundaryDetails {
 }
 
 /// The settings of one boundary search: the velocity range and steps, the bisection tolerance
-/// and each run's length and step.
+/// and each run's length (without and with friction) and step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BoundarySearch {
     pub start_m_s: f64,
@@ -394,7 +394,12 @@ pub struct BoundarySearch {
     pub fine_m_s: f64,
     pub tolerance_m_s: f64,
     pub duration_s: f64,
+    /// The length of a run with O-ring friction, s.
+    pub friction_duration_s: f64,
     pub time_step_s: f64,
+    /// The fin's initial pitch, deg (0: the paper's start at rest; the paper and damping
+    /// criteria, [`checks::disturbed_state`]).
+    pub disturbance_deg: f64,
 }
 
 /// The paper's velocity steps, m/s (coarse, fine).
@@ -412,7 +417,7 @@ pub fn all_duty_cycles() -> Vec<f64> {
 }
 
 impl BoundarySearch {
-    /// The defaults for `model`: its `[analysis]` sweep and run, the paper's steps, 0.05 m/s.
+    /// The defaults for `model`: its `[analysis]` sweep and runs, the paper's steps, 0.05 m/s.
     pub fn of_model(model: &Model) -> Self {
         Self {
             start_m_s: model.analysis.velocity_min_m_s,
@@ -421,7 +426,18 @@ impl BoundarySearch {
             fine_m_s: PAPER_STEPS_M_S.1,
             tolerance_m_s: DEFAULT_TOLERANCE_M_S,
             duration_s: model.analysis.duration_s,
+            friction_duration_s: model.analysis.friction_duration_s,
             time_step_s: model.analysis.time_step_s,
+            disturbance_deg: 0.0,
+        }
+    }
+
+    /// The run length of a case, s.
+    pub fn duration_for(&self, friction: bool) -> f64 {
+        if friction {
+            self.friction_duration_s
+        } else {
+            self.duration_s
         }
     }
 
@@ -435,16 +451,43 @@ impl BoundarySearch {
         )
     }
 
-    /// The run length checked against `model`'s PWM: at least 8 periods (the classifier reads
+    /// The run lengths checked against `model`'s PWM: at least 8 periods (the classifier reads
     /// the envelope over the second half of each run), a step shorter than the run, and at most
-    /// [`crate::limits::MAX_TIME_STEPS`] steps.
-    pub fn check_run(&self, model: &Model, names: &SearchNames) -> Result<(), String> {
-        let (duration, dt) = (self.duration_s, self.time_step_s);
+    /// [`crate::limits::MAX_TIME_STEPS`] steps. `friction_name` names the friction run length
+    /// where it is not `names.duration` (the model's key).
+    pub fn check_run(
+        &self,
+        model: &Model,
+        names: &SearchNames,
+        friction_name: &str,
+    ) -> Result<(), String> {
+        Self::check_length(
+            self.duration_s,
+            self.time_step_s,
+            model,
+            names,
+            names.duration,
+        )?;
+        Self::check_length(
+            self.friction_duration_s,
+            self.time_step_s,
+            model,
+            names,
+            friction_name,
+        )
+    }
+
+    fn check_length(
+        duration: f64,
+        dt: f64,
+        model: &Model,
+        names: &SearchNames,
+        duration_name: &str,
+    ) -> Result<(), String> {
         let period = 1.0 / model.actuator.map_or(25.0, |s| s.pwm_frequency_hz);
         if !(duration.is_finite() && duration >= 8.0 * period) {
             return Err(format!(
-                "{} {duration}: allowed is at least 8 PWM periods ({:.3} s): the classifier reads the envelope over the second half of each run",
-                names.duration,
+                "{duration_name} {duration}: allowed is at least 8 PWM periods ({:.3} s): the classifier reads the envelope over the second half of each run",
                 8.0 * period
             ));
         }
@@ -454,13 +497,13 @@ impl BoundarySearch {
                 names.dt
             ));
         }
-        time_steps(duration, dt, (names.duration, names.dt)).map(|_| ())
+        time_steps(duration, dt, (duration_name, names.dt)).map(|_| ())
     }
 
     fn simulation(&self, model: &Model, friction: bool) -> SimulationOptions {
         SimulationOptions {
             time_step_s: self.time_step_s,
-            duration_s: self.duration_s,
+            duration_s: self.duration_for(friction),
             friction,
             ..options_for_model(model)
         }
@@ -495,7 +538,7 @@ fn row_and_details(
     s: &BoundarySearch,
     friction_off: &str,
 ) -> (BoundaryRow, BoundaryDetails) {
-    let simulation = s.simulation(&sys.model, friction);
+    let mut simulation = s.simulation(&sys.model, friction);
     let dc = dc_percent / 100.0;
     let context = if dc_percent == 0.0 {
         "boundary at DC 0 % (vented equilibrium)".to_string()
@@ -508,6 +551,17 @@ fn row_and_details(
             BoundaryDetails::default(),
         )
     };
+    if s.disturbance_deg != 0.0 {
+        match checks::disturbed_state(sys, s.start_m_s, s.disturbance_deg, "disturbance") {
+            Ok(x0) => simulation.initial_state = Some(x0),
+            Err(why) => {
+                return (
+                    BoundaryRow::failed(dc_percent, friction, format!("{context}: {why}")),
+                    BoundaryDetails::default(),
+                );
+            }
+        }
+    }
     if dc_percent == 0.0 {
         if friction {
             return (
@@ -621,8 +675,13 @@ pub struct BoundaryRequest {
     /// Coarse and fine velocity steps, m/s.
     pub steps_m_s: Option<(f64, f64)>,
     pub tolerance_m_s: Option<f64>,
+    /// The length of every run, with and without friction (default: the model's
+    /// `duration_s` and `friction_duration_s`).
     pub duration_s: Option<f64>,
     pub time_step_s: Option<f64>,
+    /// The fin's initial pitch, deg (`None`: at rest, the paper's step); the paper and
+    /// damping criteria, pulsed duty cycles.
+    pub disturbance_deg: Option<f64>,
     pub names: BoundaryNames,
 }
 
@@ -638,6 +697,7 @@ impl Default for BoundaryRequest {
             tolerance_m_s: None,
             duration_s: None,
             time_step_s: None,
+            disturbance_deg: None,
             names: BoundaryNames::FLAGS,
         }
     }
@@ -678,7 +738,11 @@ pub struct BoundaryReport {
     pub coarse_step_m_s: f64,
     pub fine_step_m_s: f64,
     pub duration_s: f64,
+    /// The length of the runs with friction, s.
+    pub friction_duration_s: f64,
     pub time_step_s: f64,
+    /// The fin's initial pitch, deg (0: at rest).
+    pub disturbance_deg: f64,
     pub wall_time_s: f64,
     /// One row per (friction case, duty cycle), cases in order, duty cycles as asked.
     pub boundary: Vec<BoundaryRow>,
@@ -712,14 +776,38 @@ pub fn plan(model: &Model, r: &BoundaryRequest) -> Result<BoundaryPlan, Boundary
         None => paper_duty_cycles(),
     };
     let mut search = BoundarySearch::of_model(model);
-    search.duration_s = r.duration_s.unwrap_or(search.duration_s);
+    let friction_name = match r.duration_s {
+        Some(d) => {
+            (search.duration_s, search.friction_duration_s) = (d, d);
+            n.search.duration.to_string()
+        }
+        None => format!("{}: analysis.friction_duration_s", model.file.display()),
+    };
     search.time_step_s = r.time_step_s.unwrap_or(search.time_step_s);
-    search.check_run(model, &n.search).map_err(refuse)?;
+    search
+        .check_run(model, &n.search, &friction_name)
+        .map_err(refuse)?;
     (search.coarse_m_s, search.fine_m_s) = r.steps_m_s.unwrap_or(PAPER_STEPS_M_S);
     search.start_m_s = r.velocity_start_m_s.unwrap_or(search.start_m_s);
     search.max_m_s = r.velocity_max_m_s.unwrap_or(search.max_m_s);
     search.tolerance_m_s = r.tolerance_m_s.unwrap_or(search.tolerance_m_s);
     search.check_range(model, &n.search).map_err(refuse)?;
+    if let Some(d) = r.disturbance_deg {
+        let name = n.search.disturbance;
+        checks::disturbance(name, d, model).map_err(refuse)?;
+        if d != 0.0 && r.criterion == Criterion::Floquet {
+            return Err(refuse(format!(
+                "{name} {d} with the Floquet criterion: its multipliers are the periodic orbit's stability to small disturbances, whatever the start; allowed is a disturbance with the paper or damping criterion"
+            )));
+        }
+        if d != 0.0 && dcs.contains(&0.0) {
+            return Err(refuse(format!(
+                "{name} {d} at DC 0: the vented equilibrium's boundary is its linear stability; allowed is a disturbance at pulsed duty cycles ({} 5-100)",
+                n.dc
+            )));
+        }
+        search.disturbance_deg = d;
+    }
     Ok(BoundaryPlan {
         dc_percent: dcs,
         criterion: r.criterion,
@@ -824,7 +912,9 @@ impl BoundaryPlan {
             coarse_step_m_s: s.coarse_m_s,
             fine_step_m_s: s.fine_m_s,
             duration_s: s.duration_s,
+            friction_duration_s: s.friction_duration_s,
             time_step_s: s.time_step_s,
+            disturbance_deg: s.disturbance_deg,
             wall_time_s: clock.elapsed().as_secs_f64(),
             boundary: rows,
             details,

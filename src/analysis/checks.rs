@@ -30,6 +30,7 @@ pub struct SearchNames {
     pub tolerance: &'static str,
     pub duration: &'static str,
     pub dt: &'static str,
+    pub disturbance: &'static str,
 }
 
 impl SearchNames {
@@ -41,6 +42,7 @@ impl SearchNames {
         tolerance: "--tolerance",
         duration: "--duration",
         dt: "--dt",
+        disturbance: "--disturbance-deg",
     };
     /// Keyword arguments (the Python package).
     pub const KEYWORDS: Self = Self {
@@ -50,6 +52,7 @@ impl SearchNames {
         tolerance: "tolerance",
         duration: "duration",
         dt: "dt",
+        disturbance: "disturbance_deg",
     };
 }
 
@@ -188,4 +191,45 @@ pub fn schedules(
         None => Ok(crate::pneumatic::DutySchedule::Constant(0.0)),
     };
     Ok(Some([one(0)?, one(1)?]))
+}
+
+/// An initial pitch disturbance, deg: finite and inside the model's pitch guard.
+pub fn disturbance(name: &str, pitch_deg: f64, model: &Model) -> Result<(), String> {
+    let limit = model.analysis.pitch_limit_deg;
+    if pitch_deg.is_finite() && pitch_deg.abs() < limit {
+        Ok(())
+    } else {
+        Err(format!(
+            "{name} {pitch_deg}: allowed is a finite pitch, deg, inside the divergence guard (|θ| < {limit}, {}: analysis.pitch_limit_deg)",
+            model.file.display()
+        ))
+    }
+}
+
+/// The initial state of a run whose fin is pitched by `pitch_deg` at its hinge and released
+/// at rest ([`crate::structure::modal::ModalModel::pitch_disturbance`]: the static shape of a
+/// hinge moment, the rigid rotation on a free hinge; aerodynamic lag states zero), sized for
+/// the state space at `velocity_m_s`. `name` names the option in messages.
+pub fn disturbed_state(
+    sys: &crate::system::AeroelasticSystem,
+    velocity_m_s: f64,
+    pitch_deg: f64,
+    name: &str,
+) -> Result<Vec<f64>, String> {
+    disturbance(name, pitch_deg, &sys.model)?;
+    let file = sys.model.file.display();
+    let xi = sys
+        .modal()
+        .pitch_disturbance(pitch_deg.to_radians())
+        .map_err(|why| format!("{name} {pitch_deg}: {file}: {why}"))?;
+    let n_states = sys
+        .time_state_space(velocity_m_s)
+        .map_err(|e| {
+            format!("{name} {pitch_deg}: {file}: the state space at {velocity_m_s} m/s: {e}")
+        })?
+        .a
+        .nrows();
+    let mut x = vec![0.0; n_states];
+    x[..xi.len()].copy_from_slice(&xi);
+    Ok(x)
 }

@@ -22,6 +22,7 @@ pub struct SimulateNames {
     pub dc: &'static str,
     pub duration: &'static str,
     pub dt: &'static str,
+    pub disturbance: &'static str,
 }
 
 impl SimulateNames {
@@ -30,18 +31,20 @@ impl SimulateNames {
         dc: "--dc",
         duration: "--duration",
         dt: "--dt",
+        disturbance: "--disturbance-deg",
     };
     pub const KEYWORDS: Self = Self {
         velocity: "velocity",
         dc: "dc",
         duration: "duration",
         dt: "dt",
+        disturbance: "disturbance_deg",
     };
 }
 
 /// A time simulation: the velocity, the command (a DC step, default the model's
 /// `duty_cycle_percent`, or schedules), run length and step (default the model's
-/// `[analysis]`), and the O-ring friction of Eq 16.
+/// `[analysis]`: `friction_duration_s` with friction), and the O-ring friction of Eq 16.
 #[derive(Debug, Clone)]
 pub struct SimulateRequest {
     pub velocity_m_s: f64,
@@ -52,6 +55,9 @@ pub struct SimulateRequest {
     pub duration_s: Option<f64>,
     pub time_step_s: Option<f64>,
     pub friction: bool,
+    /// The fin's initial pitch, deg (`None`: at rest, the paper's start;
+    /// [`super::checks::disturbed_state`]).
+    pub disturbance_deg: Option<f64>,
     pub names: SimulateNames,
 }
 
@@ -122,7 +128,11 @@ pub fn simulate_model(model: &Model, r: &SimulateRequest) -> Result<SimulateRepo
         ))
     })?;
     let dc = r.dc_percent.unwrap_or(100.0 * spec.duty_cycle);
-    let duration = r.duration_s.unwrap_or(model.analysis.duration_s);
+    let duration = r.duration_s.unwrap_or(if r.friction {
+        model.analysis.friction_duration_s
+    } else {
+        model.analysis.duration_s
+    });
     let dt = r.time_step_s.unwrap_or(model.analysis.time_step_s);
     time_steps(duration, dt, (n.duration, n.dt)).map_err(refuse)?;
     let v = r.velocity_m_s;
@@ -139,10 +149,15 @@ pub fn simulate_model(model: &Model, r: &SimulateRequest) -> Result<SimulateRepo
             file: model.file.clone(),
             source,
         })?;
+    let initial_state = match r.disturbance_deg {
+        Some(d) => Some(super::checks::disturbed_state(&sys, v, d, n.disturbance).map_err(refuse)?),
+        None => None,
+    };
     let options = SimulationOptions {
         time_step_s: dt,
         duration_s: duration,
         friction: r.friction,
+        initial_state,
         ..options_for_model(model)
     };
     let command = match &r.schedules {

@@ -80,12 +80,19 @@ pub struct Args {
     /// Bisection tolerance of the damping criterion, m/s.
     #[arg(long, default_value_t = 0.05)]
     pub tolerance: f64,
-    /// Simulated time of each run, s (default: the model's [analysis] duration_s).
+    /// Simulated time of each run, with and without friction, s (default: the model's
+    /// [analysis] duration_s, and friction_duration_s with friction).
     #[arg(long)]
     pub duration: Option<f64>,
     /// Structural time step, s (default: the model's [analysis] time_step_s).
     #[arg(long)]
     pub dt: Option<f64>,
+    /// Initial fin pitch of every run, deg: the fin pitched at its hinge by a static hinge
+    /// moment (on a free hinge, the rigid rotation) and released with the DC step (default: at
+    /// rest, the paper's start). With a friction-damped fin the boundary can depend on it
+    /// (docs/boundaries.md, "Amplitude dependence"); the paper and damping criteria, pulsed DCs.
+    #[arg(long, allow_hyphen_values = true)]
+    pub disturbance_deg: Option<f64>,
     /// Print the JSON summary on stdout (nothing else).
     #[arg(long)]
     pub json: bool,
@@ -250,6 +257,7 @@ pub fn run(a: Args) -> Result<()> {
         tolerance_m_s: Some(a.tolerance),
         duration_s: a.duration,
         time_step_s: a.dt,
+        disturbance_deg: a.disturbance_deg,
         names: BoundaryNames::FLAGS,
     };
     let plan = lib::plan(&model, &request)?;
@@ -270,7 +278,9 @@ pub fn run(a: Args) -> Result<()> {
                 s.fine_m_s,
                 s.tolerance_m_s,
                 s.duration_s,
+                s.friction_duration_s,
                 s.time_step_s,
+                s.disturbance_deg,
                 env!("CARGO_PKG_VERSION")
             )
         );

@@ -158,6 +158,7 @@ pub fn nonlinear_section(
             duration_s: Some(simulation.duration_s),
             time_step_s: Some(simulation.time_step_s),
             friction: false,
+            disturbance_deg: None,
             names: SimulateNames::FLAGS,
         };
         let Ok(report) = simulate_model(model, &request) else {

@@ -37,7 +37,8 @@ pub struct Args {
     /// Duty-cycle schedule of cylinder 2 (nose-down), same form as --schedule-1.
     #[arg(long, value_delimiter = ',')]
     pub schedule_2: Option<Vec<String>>,
-    /// Simulated time, s (default: the model's [analysis] duration_s).
+    /// Simulated time, s (default: the model's [analysis] duration_s, friction_duration_s with
+    /// --friction).
     #[arg(long)]
     pub duration: Option<f64>,
     /// Structural time step, s (default: the model's [analysis] time_step_s).
@@ -50,6 +51,11 @@ pub struct Args {
     /// No friction (the default).
     #[arg(long, overrides_with = "friction")]
     pub no_friction: bool,
+    /// Initial fin pitch, deg: the fin pitched at its hinge by a static hinge moment (on a free
+    /// hinge, the rigid rotation) and released at rest with the DC step (default: at rest, 0°,
+    /// the paper's start).
+    #[arg(long, allow_hyphen_values = true)]
+    pub disturbance_deg: Option<f64>,
     /// Print the JSON summary on stdout (nothing else).
     #[arg(long)]
     pub json: bool,
@@ -154,6 +160,7 @@ pub fn run(a: Args) -> Result<()> {
         duration_s: a.duration,
         time_step_s: a.dt,
         friction: a.friction && !a.no_friction,
+        disturbance_deg: a.disturbance_deg,
         names: SimulateNames::FLAGS,
     };
     let SimulateReport { result: r, missile } = simulate_model(&model, &request)?;

@@ -362,6 +362,7 @@ pub struct RawAnalysis {
     pub velocity_points: Option<usize>,
     pub time_step_s: Option<f64>,
     pub duration_s: Option<f64>,
+    pub friction_duration_s: Option<f64>,
     pub pitch_limit_deg: Option<f64>,
 }
 

@@ -245,6 +245,10 @@ pub struct AnalysisSpec {
     pub velocity_points: usize,
     pub time_step_s: f64,
     pub duration_s: f64,
+    /// Simulated time of a run with O-ring friction, s (default: `duration_s`): a stick-slip
+    /// orbit can settle over seconds where the frictionless saw tooth settles in 0.35 s
+    /// (docs/calibration.md, "Friction").
+    pub friction_duration_s: f64,
     /// Divergence guard of the time simulation on |θ|, deg (default 20).
     pub pitch_limit_deg: f64,
 }

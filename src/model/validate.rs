@@ -1924,6 +1924,19 @@ impl Checker {
             file: self.file.clone(),
             message,
         })?;
+        let friction_duration_s = match a.friction_duration_s {
+            Some(d) => self.positive(&k("friction_duration_s"), d)?,
+            None => duration_s,
+        };
+        time_steps(
+            friction_duration_s,
+            time_step_s,
+            ("analysis.friction_duration_s", "analysis.time_step_s"),
+        )
+        .map_err(|message| ModelError::Inconsistent {
+            file: self.file.clone(),
+            message,
+        })?;
         Ok(AnalysisSpec {
             velocity_min_m_s: vmin,
             velocity_max_m_s: vmax,
@@ -1935,6 +1948,7 @@ impl Checker {
             )?,
             time_step_s,
             duration_s,
+            friction_duration_s,
             pitch_limit_deg,
         })
     }
@@ -2437,6 +2451,17 @@ mod tests {
         assert!(
             e.contains("analysis.duration_s 1e6 with analysis.time_step_s 0.0001")
                 && e.contains("limit is 1e6"),
+            "{e}"
+        );
+        let e = message("friction_duration_s = 6.0", "friction_duration_s = 1e6");
+        assert!(
+            e.contains("analysis.friction_duration_s 1e6 with analysis.time_step_s 0.0001")
+                && e.contains("limit is 1e6"),
+            "{e}"
+        );
+        let e = message("friction_duration_s = 6.0", "friction_duration_s = -1");
+        assert!(
+            e.contains("analysis.friction_duration_s") && e.contains("> 0"),
             "{e}"
         );
     }

@@ -154,6 +154,53 @@ impl ModalModel {
             .all(|m| m.omega_squared.is_finite() && m.shape.iter().all(|v| v.is_finite()))
             .then_some(modes)
     }
+
+    /// The generalized displacements of a fin pitched by `pitch_rad` at its hinge by a static
+    /// hinge moment (equal and opposite on the fin and its backup structure, as the actuator
+    /// applies it): `K ξ = r M_h` with `r` the relative pitch, scaled so that `rᵀ ξ = θ`. In
+    /// the in-vacuo modes `φ_j` (M-normalized) that is `ξ ∝ Σ φ_j (φ_jᵀ r) / ω_j²`; where a
+    /// rigid mode carries hinge pitch (a free hinge, as the clamped fin's and the missile's)
+    /// the static moment has no equilibrium and the shape is its limit for a vanishing hinge
+    /// spring, `ξ ∝ Σ_rigid φ_j (φ_jᵀ r)`: the fin rotated rigidly about its hinge (on a
+    /// free-free body, with the body's counter-rotation). The initial state of an
+    /// amplitude-dependence study (issue 15, docs/boundaries.md). An error (why) without a
+    /// hinge pitch, without in-vacuo modes, or on a statically unstable structure.
+    pub fn pitch_disturbance(&self, pitch_rad: f64) -> Result<Vec<f64>, &'static str> {
+        let n = self.n_modes();
+        let r = &self.relative_pitch;
+        let r_max = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if r_max == 0.0 {
+            return Err("the model has no hinge pitch (relative_pitch is zero in every mode)");
+        }
+        let modes = self.in_vacuo().ok_or(
+            "the in-vacuo modes could not be computed (the mass matrix is not positive definite)",
+        )?;
+        let c: Vec<f64> = modes
+            .iter()
+            .map(|m| (0..n).map(|i| m.shape[i] * r[i]).sum::<f64>())
+            .collect();
+        let c_max = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let carries = |j: usize| c[j].abs() > 1e-12 * c_max;
+        let rigid = (0..n).any(|j| modes[j].rigid && carries(j));
+        if !rigid && modes.iter().any(|m| m.omega_squared < 0.0) {
+            return Err("the structure is statically unstable (a negative ω²): no static shape");
+        }
+        let mut xi = vec![0.0; n];
+        for (j, m) in modes.iter().enumerate() {
+            let weight = match (rigid, m.rigid) {
+                (true, true) => c[j],
+                (false, false) => c[j] / m.omega_squared,
+                _ => 0.0,
+            };
+            (0..n).for_each(|i| xi[i] += weight * m.shape[i]);
+        }
+        let theta: f64 = (0..n).map(|i| r[i] * xi[i]).sum();
+        if !(theta.is_finite() && theta.abs() > 0.0) {
+            return Err("no static shape carries hinge pitch");
+        }
+        xi.iter_mut().for_each(|v| *v *= pitch_rad / theta);
+        Ok(xi)
+    }
 }
 
 /// Rigid where ω² is at most this fraction of the largest (structure/modal.rs).
@@ -169,4 +216,98 @@ pub struct InVacuoMode {
     pub shape: Vec<f64>,
     /// The generalized coordinate carrying most of the mode's kinetic energy.
     pub dominant: usize,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::linalg::solvers::Solve;
+
+    fn model(mass: Mat<f64>, stiffness: Mat<f64>, r: Vec<f64>) -> ModalModel {
+        let n = r.len();
+        let names: Vec<String> = (0..n).map(|i| format!("q{i}")).collect();
+        let mut m = ModalModel::from_matrices(&names, &mass, &Mat::zeros(n, n), &stiffness);
+        m.relative_pitch = r;
+        m
+    }
+
+    /// `(K + k_h r rᵀ) ξ = r`, scaled to `rᵀ ξ = θ`: the static shape under a hinge moment
+    /// with a hinge spring `k_h`, by a direct dense solve (the reference).
+    fn static_shape(m: &ModalModel, k_h: f64, theta: f64) -> Vec<f64> {
+        let n = m.n_modes();
+        let r = &m.relative_pitch;
+        let k = Mat::<f64>::from_fn(n, n, |i, j| m.stiffness[(i, j)] + k_h * r[i] * r[j]);
+        let rhs = Mat::<f64>::from_fn(n, 1, |i, _| r[i]);
+        let x = k.partial_piv_lu().solve(&rhs);
+        let t: f64 = (0..n).map(|i| r[i] * x[(i, 0)]).sum();
+        (0..n).map(|i| x[(i, 0)] * theta / t).collect()
+    }
+
+    #[test]
+    fn a_pitch_disturbance_is_the_static_shape_under_a_hinge_moment() {
+        // A coupled 3-DOF structure (full M and K, every coordinate carrying hinge pitch) with a
+        // stiff hinge: the shape equals the direct solve K ξ = r, scaled to the pitch.
+        let mass = Mat::from_fn(3, 3, |i, j| if i == j { 2.0 + i as f64 } else { 0.3 });
+        let stiffness = Mat::from_fn(
+            3,
+            3,
+            |i, j| {
+                if i == j { [4e4, 9e4, 2.5e5][i] } else { -1e4 }
+            },
+        );
+        let m = model(mass, stiffness, vec![0.8, -0.3, 0.5]);
+        let theta = 0.02;
+        let xi = m.pitch_disturbance(theta).unwrap();
+        let reference = static_shape(&m, 0.0, theta);
+        for (a, b) in xi.iter().zip(&reference) {
+            assert!((a - b).abs() < 1e-12 * theta, "{xi:?} {reference:?}");
+        }
+        let pitch: f64 = xi.iter().zip(&m.relative_pitch).map(|(x, r)| x * r).sum();
+        assert!((pitch - theta).abs() < 1e-15, "{pitch}");
+    }
+
+    #[test]
+    fn on_a_free_hinge_the_disturbance_is_the_rigid_rotation_the_spring_limit() {
+        // The clamped fin's form: a rigid pitch mode (ω = 0) and elastic modes that all carry
+        // hinge pitch (relative pitch 111.8, 57.1, 123.7 per unit coordinate, session 11). The
+        // shape is the rigid mode alone, ξ = θ/r₁ e₁, without strain (K ξ = 0). Reference: the
+        // direct solve of the fin restrained by a hinge spring k_h (K + k_h r rᵀ) ξ = r, whose
+        // spring reacts the whole moment (k_h θ = M_h) and so leaves the same rigid rotation
+        // for every k_h.
+        let mass = Mat::<f64>::identity(3, 3);
+        let w = std::f64::consts::TAU * 202.0;
+        let stiffness = Mat::from_fn(3, 3, |i, j| match (i, j) {
+            (1, 1) => w * w,
+            (2, 2) => 9.0 * w * w,
+            _ => 0.0,
+        });
+        let m = model(mass, stiffness, vec![111.76, 57.08, 123.74]);
+        let theta = 1f64.to_radians();
+        let xi = m.pitch_disturbance(theta).unwrap();
+        assert!((xi[0] - theta / 111.76).abs() < 1e-15, "{xi:?}");
+        assert!(xi[1].abs() < 1e-15 && xi[2].abs() < 1e-15, "{xi:?}");
+        for k_h in [1e4, 1.0, 1e-4] {
+            let s = static_shape(&m, k_h, theta);
+            let gap = s
+                .iter()
+                .zip(&xi)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(gap < 1e-12 * xi[0], "k_h {k_h}: {s:?} {xi:?}");
+        }
+    }
+
+    #[test]
+    fn a_model_without_hinge_pitch_has_no_pitch_disturbance() {
+        let m = model(
+            Mat::identity(2, 2),
+            Mat::from_fn(2, 2, |i, j| if i == j { 1.0 } else { 0.0 }),
+            vec![0.0, 0.0],
+        );
+        assert!(
+            m.pitch_disturbance(0.01)
+                .unwrap_err()
+                .contains("no hinge pitch")
+        );
+    }
 }

@@ -56,15 +56,22 @@ fn system(ctx: &Ctx) -> Result<AeroelasticSystem> {
     AeroelasticSystem::build(&ctx.clamped, Some(0.0)).context("clamped fin: cannot build")
 }
 
-/// A DC step run of the clamped fin, the paper's initial state, the model's Δt and duration.
+/// A DC step run of the clamped fin, the paper's initial state, the model's Δt and duration
+/// (`friction_duration_s` with friction).
 fn step(
     sys: &AeroelasticSystem,
     u: f64,
     dc_percent: f64,
     friction: bool,
 ) -> Result<SimulationResult> {
+    let a = &sys.model.analysis;
     let options = SimulationOptions {
         friction,
+        duration_s: if friction {
+            a.friction_duration_s
+        } else {
+            a.duration_s
+        },
         ..options_for_model(&sys.model)
     };
     simulate(sys, u, &DutyCommand::step(dc_percent / 100.0)?, options).with_context(|| {
