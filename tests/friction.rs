@@ -152,11 +152,11 @@ fn bad_friction_keys_name_the_file_the_key_and_the_allowed_values() {
 
 #[test]
 fn the_reference_friction_boundary_is_above_the_frictionless_one_and_spreads_more() {
-    // Issue 15 on the shipped fin (paper criterion, 2 s runs): with friction the boundary is at
-    // least 20 % higher at DC 5, 40 and 100 % and varies more over DC ("the sensitivity of
-    // flutter velocity to the actuator hinge moment is also larger"). Measured: 572 / 540 /
-    // 548 m/s without friction, 735 / 859 / 896 m/s with it. (The whole map, with DC 25 % at
-    // 1.19 times, is in docs/calibration.md.)
+    // Issue 15 on the shipped fin (paper criterion, 2 s runs, 6 s with friction): with friction
+    // the boundary is at least 20 % higher at DC 5, 40 and 100 % and varies more over DC ("the
+    // sensitivity of flutter velocity to the actuator hinge moment is also larger"). Measured:
+    // 572 / 540 / 548 m/s without friction, 778 / 851 / 888 m/s with it. (The whole map, 1.21 to
+    // 1.75 times at every DC, is in docs/calibration.md; `reproduce` checks all 20 DCs.)
     let fin = common::example("clamped_fin.toml");
     let v = json(&[
         "boundary",
@@ -193,8 +193,8 @@ fn the_floquet_boundary_with_friction_is_the_paper_criterion_s_within_one_percen
     // Issue 15's exact stability with stick-slip: Newton shooting of the one-cycle map with the
     // non-smooth monodromy (the tangent run on each step's stick or slip branch) against the
     // independent paper criterion (time marching, first beating), on the shipped fin. Measured:
-    // DC 40 % 858.65 against 859 m/s (a complex pair: flutter riding on the stick-slip saw
-    // tooth), DC 100 % 895.25 against 896 m/s (the hinge held throughout the cycle, its rest
+    // DC 40 % 850.9 against 851 m/s (a complex pair: flutter riding on the stick-slip saw
+    // tooth), DC 100 % 887.8 against 888 m/s (the hinge held throughout the cycle, its rest
     // pitch's neutral multiplier set aside).
     let fin = common::example("clamped_fin.toml");
     let run = |criterion: &str| {
@@ -340,4 +340,38 @@ fn a_pitch_disturbance_starts_the_fin_pitched_or_is_refused_with_the_option_name
             assert!(e.contains(m), "{args:?}: {e}");
         }
     }
+}
+
+#[test]
+fn with_zero_friction_coefficients_the_floquet_boundary_is_the_frictionless_one() {
+    // Issue 15's smooth case: the non-smooth (stick-law) map and monodromy with f1 = f2 = 0 is
+    // the frictionless map (a zero capacity: every step on its slip branch with a zero moment),
+    // so the Floquet boundary with --friction must equal today's frictionless one. Measured:
+    // DC 40 % 540.918 m/s both ways.
+    let zero = edited_example(
+        "zero_coefficients",
+        "friction_dynamic = 0.08",
+        "friction_dynamic = 0",
+    );
+    let zero = edited_example_of_text(&zero, "friction_static = 0.06", "friction_static = 0");
+    let run = |friction: &str| {
+        json(&[
+            "boundary",
+            &zero,
+            "--dc",
+            "40",
+            friction,
+            "--criterion",
+            "floquet",
+            "--velocity-start",
+            "530",
+            "--json",
+        ])["boundary"][0]
+            .clone()
+    };
+    let (with, without) = (run("--friction"), run("--no-friction"));
+    let u = |r: &serde_json::Value| r["flutter_velocity_m_s"].as_f64().unwrap();
+    assert!((u(&with) - u(&without)).abs() < 1e-9, "{with} {without}");
+    assert!((u(&without) - 540.92).abs() < 0.05, "{without}");
+    assert_eq!(with["departure"], without["departure"]);
 }
