@@ -8,9 +8,9 @@
 //! the bit, and the typical section's own p-k flutter point (exact Theodorsen, no table) to the
 //! table's interpolation error (measured 1.4e-8 in velocity, 1.2e-8 in frequency; bound 1e-6).
 //!
-//! (`export --format op4` itself writes the matrices of a piston-theory model at a velocity; a
-//! typical section's Theodorsen aerodynamics has no such export, so the section's matrices go
-//! through the same writer here.)
+//! `export --format op4|csv` on the typical section itself writes the same: its matrices and
+//! Theodorsen's Q(ik) on the same 97 reduced frequencies, with a `modal_model.toml` that reads
+//! them (the last test).
 
 mod common;
 use common::*;
@@ -89,6 +89,40 @@ fn the_typical_sections_matrices_as_op4_give_its_flutter_point() {
             ((got.0 - exact.0) / exact.0).abs() < 1e-6
                 && ((got.1 - exact.1) / exact.1).abs() < 1e-6,
             "{tag}: {got:?} vs the typical section's {exact:?}"
+        );
+    }
+}
+
+#[test]
+fn exporting_the_typical_section_writes_a_modal_model_with_its_flutter_point() {
+    // `export` on a typical section with Theodorsen aerodynamics (issue 17): the section as a
+    // `[structure.modal]` with Theodorsen's exact Q(ik) tabulated at the 97 reduced
+    // frequencies above. Read back (OP4 and CSV + Q.qtab), p-k gives the flutter point of
+    // examples/modal_section.toml to the bit and the section's own (exact Theodorsen) to the
+    // table's interpolation error (measured 1.4e-8).
+    let reference = pk(&example("modal_section.toml"));
+    let exact = pk(&example("typical_section.toml"));
+    for format in ["op4", "csv"] {
+        let dir = scratch(&format!("section_export_{format}"));
+        succeed(&[
+            "export",
+            &example("typical_section.toml"),
+            "--velocity",
+            "100",
+            "--format",
+            format,
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        let got = pk(dir.join("modal_model.toml").to_str().unwrap());
+        assert_eq!(
+            (got.0.to_bits(), got.1.to_bits()),
+            (reference.0.to_bits(), reference.1.to_bits()),
+            "{format}: {got:?} vs {reference:?}"
+        );
+        assert!(
+            ((got.0 - exact.0) / exact.0).abs() < 1e-6,
+            "{format}: {got:?} vs {exact:?}"
         );
     }
 }

@@ -128,6 +128,62 @@ enum AeroSource<'a> {
     Tabulated(&'a MachTables),
 }
 
+/// The reduced frequencies at which a typical section's Theodorsen `Q(ik)` is tabulated for
+/// export: 0-1 by 0.02, 1.1-4 by 0.1, 4.5-12 by 0.5 (97 values; the grid of
+/// examples/modal_section.qtab, whose p-k flutter point is the section's to 1.4e-8).
+fn section_table_k() -> Vec<f64> {
+    let mut k: Vec<f64> = (0..=50).map(|i| 0.02 * f64::from(i)).collect();
+    k.extend((11..=40).map(|i| 0.1 * f64::from(i)));
+    k.extend((9..=24).map(|i| 0.5 * f64::from(i)));
+    k
+}
+
+/// A `[structure.typical_section]` with Theodorsen aerodynamics as a `[structure.modal]` with
+/// tabulated aerodynamics: the section's matrices over `(h, α)` and Theodorsen's exact `Q(ik)`
+/// at [`section_table_k`], Mach 0 (the theory is incompressible). `None` for any other model.
+fn theodorsen_section_as_modal(model: &Model) -> Result<Option<Model>, ExportError> {
+    use crate::analysis::section_flutter::{SectionAero, SectionSystem};
+    use crate::model::{AeroTheory, ModalStructureSpec, QTableSpec, StructureSpec};
+    if !matches!(model.structure, StructureSpec::TypicalSection(_))
+        || model.aero.theory != AeroTheory::Theodorsen
+    {
+        return Ok(None);
+    }
+    let section = SectionSystem::build(model).map_err(failed(format!(
+        "{}: cannot build the typical section",
+        model.file.display()
+    )))?;
+    let SectionAero::Theodorsen(aero) = &section.aero else {
+        return Ok(None);
+    };
+    let b = aero.semichord_m;
+    let table = TabulatedQ::from_fn(0.0, b, section_table_k(), |k| aero.q(k))
+        .map_err(failed("tabulating Theodorsen's Q(ik)"))?;
+    let tables = MachTables::new(vec![table]).map_err(failed("tabulating Theodorsen's Q(ik)"))?;
+    let m = &section.modal;
+    let mut out = model.clone();
+    out.structure = StructureSpec::Modal(ModalStructureSpec {
+        mode_names: m.modes.iter().map(|x| x.description.clone()).collect(),
+        mass: m.mass.clone(),
+        damping: m.damping.clone(),
+        stiffness: m.stiffness.clone(),
+        structural_damping_g: section.structural_damping_g,
+        hinge_pitch: None,
+    });
+    out.aero.theory = AeroTheory::Tabulated;
+    out.aero.reference_semichord_m = b;
+    out.q_table = Some(QTableSpec {
+        path: model.file.with_extension("qtab"),
+        tables,
+    });
+    out.description = format!(
+        "{} (Theodorsen's Q(ik) tabulated at {} reduced frequencies, k 0-12)",
+        model.description,
+        section_table_k().len()
+    );
+    Ok(Some(out))
+}
+
 /// The error of a failed step `what`, with its cause.
 fn failed<E: std::error::Error + Send + Sync + 'static>(
     what: impl Into<String>,
@@ -187,6 +243,12 @@ pub fn export(model: &Model, r: &ExportRequest) -> Result<ExportSummary, ExportE
     }
     for &u in r.table_velocities_m_s.iter().flatten() {
         crate::analysis::checks::velocity(n.table_velocities, u, model).map_err(refuse)?;
+    }
+    // A typical section with Theodorsen's exact aerodynamics has no time-domain system of its
+    // own: it is exported as the modal model with its Q(ik) tabulated, which every analysis
+    // reads back (its p-k flutter point equal to the section's to 1e-7).
+    if let Some(section) = theodorsen_section_as_modal(model)? {
+        return export(&section, r);
     }
     let sound = model.flight.atmosphere.speed_of_sound_m_s;
     let dt = r.time_step_s.unwrap_or(model.analysis.time_step_s);
