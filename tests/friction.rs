@@ -375,3 +375,35 @@ fn with_zero_friction_coefficients_the_floquet_boundary_is_the_frictionless_one(
     assert!((u(&without) - 540.92).abs() < 0.05, "{without}");
     assert_eq!(with["departure"], without["departure"]);
 }
+
+#[test]
+fn the_damping_criterion_on_a_held_fin_sets_its_rest_pitch_aside_as_floquet_does() {
+    // Issue 15: where the O-ring holds the fin throughout (DC 100 %: the pressure does not
+    // swing), the perturbed run rests at a slightly different pitch for good: a strobed
+    // difference with a multiplier 1 − 1e-7 that the criterion read as the boundary (615 m/s
+    // before). The first differences of the strobes remove it; the boundary is then the held
+    // structure's, the Floquet criterion's (887.75 m/s, its held pitch's multiplier set aside).
+    // Measured: damping 887.754 against Floquet 887.754 m/s.
+    let fin = common::example("clamped_fin.toml");
+    let run = |criterion: &str| {
+        json(&[
+            "boundary",
+            &fin,
+            "--dc",
+            "100",
+            "--friction",
+            "--criterion",
+            criterion,
+            "--velocity-start",
+            "860",
+            "--json",
+        ])["boundary"][0]["flutter_velocity_m_s"]
+            .as_f64()
+            .unwrap()
+    };
+    let (damping, floquet) = (run("damping"), run("floquet"));
+    assert!(
+        (damping - floquet).abs() < 0.1,
+        "damping {damping}, Floquet {floquet}"
+    );
+}

@@ -228,6 +228,24 @@ pub fn perturbation_damping(
             strobed.iter_mut().zip(&strobe).for_each(|(c, s)| c[k] = *s);
         }
     }
+    // A fin the friction holds throughout rests at any pitch whose moment stays within the
+    // capacity: the perturbed run rests at a slightly different pitch for good, a multiplier 1
+    // (a constant strobed difference; the stuck state relaxes by 2-4e-5° per cycle, so 1 − 1e-7
+    // or so) that is neither flutter nor decay, as the Floquet criterion's held orbit
+    // (`floquet::without_the_held_pitch`). The first differences of the strobes `δx_{k+1} − δx_k`
+    // obey the same monodromy without that constant: the rest (the structure with the hinge
+    // held) decide. Held: both runs' hinge rate below HELD_RATE_DEG_S throughout (the stick law
+    // holds it at 0 on every stuck step; the elastic modes leave round-off, measured 4e-13
+    // deg/s at DC 100 %, 620 m/s).
+    let held_in = |h: &crate::simulate::history::TimeHistory| {
+        h.pitch_rate_deg_s.iter().all(|r| r.abs() < HELD_RATE_DEG_S)
+    };
+    if simulation.friction && held_in(ha) && held_in(hb) {
+        for c in &mut strobed {
+            *c = c.windows(2).map(|w| w[1] - w[0]).collect();
+        }
+    }
+    let cycles = strobed.first().map_or(0, |c| c.len() - 1);
     let largest = strobed.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
     // A well-damped difference decays towards round-off (×0.58 per cycle is 1e-12 in 50
     // cycles): the strobes end where every channel has fallen NOISE_DECAY below the
@@ -279,6 +297,10 @@ pub fn perturbation_damping(
         damping_ratio,
     })
 }
+
+/// The hinge rate below which a run counts as held by friction, deg/s (the classifier's
+/// absolute floor is 1e-9°).
+const HELD_RATE_DEG_S: f64 = 1e-9;
 
 /// Settings of the bracketing and bisection of `σ(U) = 0`.
 #[derive(Debug, Clone, PartialEq)]
