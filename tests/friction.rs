@@ -381,7 +381,7 @@ fn the_damping_criterion_on_a_held_fin_sets_its_rest_pitch_aside_as_floquet_does
     // Issue 15: where the O-ring holds the fin throughout (DC 100 %: the pressure does not
     // swing), the perturbed run rests at a slightly different pitch for good: a strobed
     // difference with a multiplier 1 − 1e-7 that the criterion read as the boundary (615 m/s
-    // before). The first differences of the strobes remove it; the boundary is then the held
+    // before). The second differences of the strobes remove it; the boundary is then the held
     // structure's, the Floquet criterion's (887.75 m/s, its held pitch's multiplier set aside).
     // Measured: damping 887.754 against Floquet 887.754 m/s.
     let fin = common::example("clamped_fin.toml");

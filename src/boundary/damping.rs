@@ -232,9 +232,11 @@ pub fn perturbation_damping(
     // capacity: the perturbed run rests at a slightly different pitch for good, a multiplier 1
     // (a constant strobed difference; the stuck state relaxes by 2-4e-5° per cycle, so 1 − 1e-7
     // or so) that is neither flutter nor decay, as the Floquet criterion's held orbit
-    // (`floquet::without_the_held_pitch`). The first differences of the strobes `δx_{k+1} − δx_k`
-    // obey the same monodromy without that constant: the rest (the structure with the hinge
-    // held) decide. Held: both runs' hinge rate below HELD_RATE_DEG_S throughout (the stick law
+    // (`floquet::without_the_held_pitch`), and the two rest pitches creep apart at a constant
+    // rate (a double pole at 1). The second differences of the strobes
+    // `δx_{k+2} − 2δx_{k+1} + δx_k` obey the same monodromy without the offset and the creep:
+    // the rest (the structure with the hinge held) decide (first differences left the creep:
+    // DC 70 %, 790 m/s, |μ| 0.98 at z ≈ 1). Held: both runs' hinge rate below HELD_RATE_DEG_S throughout (the stick law
     // holds it at 0 on every stuck step; the elastic modes leave round-off, measured 4e-13
     // deg/s at DC 100 %, 620 m/s).
     let held_in = |h: &crate::simulate::history::TimeHistory| {
@@ -242,7 +244,7 @@ pub fn perturbation_damping(
     };
     if simulation.friction && held_in(ha) && held_in(hb) {
         for c in &mut strobed {
-            *c = c.windows(2).map(|w| w[1] - w[0]).collect();
+            *c = c.windows(3).map(|w| w[2] - 2.0 * w[1] + w[0]).collect();
         }
     }
     let cycles = strobed.first().map_or(0, |c| c.len() - 1);
