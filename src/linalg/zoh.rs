@@ -68,6 +68,75 @@ pub fn discretize_ref(
     })
 }
 
+/// The discrete-time transition of one first-order-hold step: the input varies linearly from
+/// `u_k` at the start to `u_{k+1}` at the end, and
+///
+/// `x_{k+1} = Φ x_k + Γ₀ u_k + Γ₁ u_{k+1}`, `Γ₁ = (1/Δt) ∫₀^Δt e^{Aσ} (Δt − σ) dσ B`,
+/// `Γ₀ = Γ − Γ₁`
+///
+/// (exact for the linear structure under a piecewise-linear input; docs/theory.md, "First-order
+/// hold of the pneumatic moment"). All three from one exponential of the augmented matrix
+/// (Van Loan 1978, Theorem 1):
+///
+/// `exp([[A Δt, B Δt, 0], [0, 0, I], [0, 0, 0]]) = [[Φ, Γ, Γ₁], [0, I, I], [0, 0, I]]`.
+#[derive(Debug, Clone)]
+pub struct DiscreteFirstOrder {
+    /// `Φ = e^{AΔt}`, n × n.
+    pub phi: Mat<f64>,
+    /// `Γ = ∫₀^Δt e^{Aσ} dσ B` (the zero-order hold's), n × m.
+    pub gamma: Mat<f64>,
+    /// `Γ₁`, the weight of the end-of-step input, n × m.
+    pub gamma1: Mat<f64>,
+    /// The step, s.
+    pub dt_s: f64,
+}
+
+/// `Φ`, `Γ` and `Γ₁` of `x' = A x + B u` with `u` linear over `dt_s` seconds (see
+/// [`DiscreteFirstOrder`]), by the augmented exponential.
+pub fn discretize_first_order(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    dt_s: f64,
+) -> Result<DiscreteFirstOrder, LinalgError> {
+    let n = a.nrows();
+    if a.ncols() != n {
+        return Err(LinalgError::NotSquare {
+            rows: n,
+            cols: a.ncols(),
+        });
+    }
+    if b.nrows() != n {
+        return Err(LinalgError::DimensionMismatch {
+            what: "rows of B",
+            expected: n,
+            got: b.nrows(),
+        });
+    }
+    if !(dt_s.is_finite() && dt_s > 0.0) {
+        return Err(LinalgError::InvalidTimeStep(dt_s));
+    }
+    let m = b.ncols();
+    let size = n + 2 * m;
+    let aug = Mat::from_fn(size, size, |i, j| {
+        if i < n && j < n {
+            a[(i, j)] * dt_s
+        } else if i < n && j < n + m {
+            b[(i, j - n)] * dt_s
+        } else if i >= n && i < n + m && j == i + m {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    let e = expm(aug.as_ref())?;
+    Ok(DiscreteFirstOrder {
+        phi: e.submatrix(0, 0, n, n).to_owned(),
+        gamma: e.submatrix(0, n, n, m).to_owned(),
+        gamma1: e.submatrix(0, n + m, n, m).to_owned(),
+        dt_s,
+    })
+}
+
 impl Discrete {
     /// State dimension n.
     pub fn n_states(&self) -> usize {
@@ -209,6 +278,56 @@ mod tests {
         let ep = rel_err(&two.phi, &phi2);
         let eg = rel_err(&two.gamma, &gamma2);
         assert!(ep < 1e-13 && eg < 1e-13, "Φ {ep:e}, Γ {eg:e}");
+    }
+
+    // Reference: the double integrator x'' = u under the linear input u(s) = u₀ + (u₁ − u₀) s/Δt,
+    // integrated by hand: x(Δt) = u₀ Δt²/2 + (u₁ − u₀) Δt²/6, x'(Δt) = (u₀ + u₁) Δt/2, so
+    // Γ₁ = [Δt²/6, Δt/2]; and Φ, Γ equal the zero-order hold's.
+    #[test]
+    fn first_order_hold_of_the_double_integrator_has_the_closed_form_gamma1() {
+        let a = mat(&[&[0.0, 1.0], &[0.0, 0.0]]);
+        let b = mat(&[&[0.0], &[1.0]]);
+        for dt in [1e-4, 0.1, 3.0] {
+            let f = discretize_first_order(a.as_ref(), b.as_ref(), dt).unwrap();
+            let z = discretize(&a, &b, dt).unwrap();
+            assert!(rel_err(&f.phi, &z.phi) < 1e-15);
+            assert!(rel_err(&f.gamma, &z.gamma) < 1e-14);
+            let g1 = mat(&[&[dt * dt / 6.0], &[dt / 2.0]]);
+            assert!(rel_err(&f.gamma1, &g1) < 1e-14, "Δt = {dt}");
+        }
+    }
+
+    // Reference: the damped oscillator x'' + 2ζω x' + ω² x = u under the ramp u(s) = s/Δt from
+    // rest; its closed-form response (the integral of the step response of Meirovitch §3):
+    // x(t) = [t − 2ζ/ω + e^{−ζωt}((2ζ/ω) cos ω_d t + ((2ζ² − 1)/ω_d) sin ω_d t)]/(ω² Δt),
+    // which is Γ₁ (the ramp's end value is the input at the step end) at t = Δt. Also at
+    // ωΔt ≫ 1 (Δt = 20 periods), where the first-order hold must stay exact.
+    #[test]
+    fn first_order_hold_gamma1_is_the_closed_form_ramp_response_of_an_oscillator() {
+        let (omega, zeta) = (2.0 * std::f64::consts::PI * 25.0, 0.05);
+        let a = mat(&[&[0.0, 1.0], &[-omega * omega, -2.0 * zeta * omega]]);
+        let b = mat(&[&[0.0], &[1.0]]);
+        let wd = omega * (1.0 - zeta * zeta).sqrt();
+        for dt in [1e-3, 0.013, 0.8] {
+            let f = discretize_first_order(a.as_ref(), b.as_ref(), dt).unwrap();
+            let t = dt;
+            let decay = (-zeta * omega * t).exp();
+            let x = (t - 2.0 * zeta / omega
+                + decay
+                    * (2.0 * zeta / omega * (wd * t).cos()
+                        + (2.0 * zeta * zeta - 1.0) / wd * (wd * t).sin()))
+                / (omega * omega * dt);
+            // x' of the ramp response is the step response x_step(t)/Δt.
+            let v = (1.0 - decay * ((wd * t).cos() + zeta * omega / wd * (wd * t).sin()))
+                / (omega * omega * dt);
+            // `Γ₁` is the response to the ramp u(s) = s/Δt (Γ₀ = Γ − Γ₁ to 1 − s/Δt).
+            let ex = (f.gamma1[(0, 0)] - x).abs() / x.abs();
+            let ev = (f.gamma1[(1, 0)] - v).abs() / v.abs();
+            // The closed forms cancel (t − 2ζ/ω + …) for small ωΔt: ~ 1/(ωΔt)³ of the digits.
+            let lost = (1.0 / (omega * dt).powi(3)).max(1.0);
+            assert!(ex < 1e-12 * lost, "Δt = {dt}: x {ex:e}");
+            assert!(ev < 1e-12 * lost, "Δt = {dt}: v {ev:e}");
+        }
     }
 
     #[test]

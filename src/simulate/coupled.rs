@@ -84,6 +84,25 @@ pub struct SimulationOptions {
     /// the PWM is periodic from `t = 0`, so a run from a gas and structural state taken at a
     /// cycle boundary continues that trajectory (the one-cycle map of the Floquet analysis).
     pub initial_gas: Option<ActuatorState>,
+    /// How the pneumatic moment is held over a step ([`MomentHold`]).
+    pub hold: MomentHold,
+}
+
+/// How the pneumatic moment drives the exact structural step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MomentHold {
+    /// [`Self::Zero`] where Δt is within the highest mode's step limit
+    /// ([`crate::simulate::max_time_step_s`]; today's scheme, bit for bit), [`Self::FirstOrder`]
+    /// where Δt exceeds it (within the actuator's limit,
+    /// [`crate::simulate::first_order_time_step_s`]). Resolved by [`crate::simulate::setup`];
+    /// [`CoupledSimulation::from_parts`], which knows no modes, takes it as [`Self::Zero`].
+    #[default]
+    Auto,
+    /// The step-mean moment held constant (zero-order hold, module doc).
+    Zero,
+    /// The moment linear over the step between its values at the step's ends
+    /// (docs/theory.md, "First-order hold of the pneumatic moment").
+    FirstOrder,
 }
 
 /// PWM cycles a run goes on past the pitch guard, to classify it (see [`CoupledSimulation::run`]).
@@ -103,6 +122,7 @@ impl Default for SimulationOptions {
             classifier: ClassifierOptions::default(),
             initial_state: None,
             initial_gas: None,
+            hold: MomentHold::Auto,
         }
     }
 }
@@ -195,6 +215,7 @@ struct Work {
 }
 
 /// What one piece produced.
+#[derive(Clone, Copy)]
 struct Piece {
     /// Pitch and rate at the end (of `w.next`).
     end: (f64, f64),
@@ -236,7 +257,8 @@ impl CoupledSimulation {
         if !(o.pitch_limit_rad > 0.0 && o.pitch_limit_rad.is_finite()) {
             return bad("pitch_limit_rad", o.pitch_limit_rad, "a finite angle > 0");
         }
-        let stepper = StructuralStepper::new(ss, o.time_step_s)?;
+        let stepper =
+            StructuralStepper::with_hold(ss, o.time_step_s, o.hold == MomentHold::FirstOrder)?;
         if let Some(x0) = &o.initial_state
             && (x0.len() != stepper.n_states() || x0.iter().any(|v| !v.is_finite()))
         {
@@ -404,6 +426,109 @@ impl CoupledSimulation {
         })
     }
 
+    /// [`Self::piece`] with the first-order hold: the pressure moment linear over the piece
+    /// from `m_start` (the start state's, exact) to the end value `M₁` (the gas's end state at
+    /// the pass's end pitch), predicted as `m_start + slope τ` (the previous piece's slope);
+    /// the friction moment held (as with the zero-order hold). `x⁺ = Φ x + Γ₀ (M₀ + M_fr) +
+    /// Γ₁ (M₁ + M_fr)`. The returned `pressure_moment_nm` is the piece's mean `(M₀ + M₁)/2`,
+    /// `end_moment_nm` is `M₁`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn piece_first_order(
+        &self,
+        x: &[f64],
+        start: (f64, f64),
+        gas: &mut ActuatorState,
+        t: f64,
+        tau: f64,
+        l: StepLength,
+        (m0, slope): (f64, f64),
+        window: &SwitchWindow,
+        w: &mut Work,
+    ) -> Result<(Piece, f64), PneumaticError> {
+        let st = &self.stepper;
+        let (th0, om0) = start;
+        let (free_pitch, free_rate) = st.free_with_outputs(l, x, &mut w.free);
+        let ([sp0, sp1], [s0, s1]) = (st.pitch_per_moment01(l), st.rate_per_moment01(l));
+        let (sp, s) = (sp0 + sp1, s0 + s1);
+        // The end pitch and rate without friction, and friction's (held) sensitivity.
+        let end_of = |m1: f64, mf: f64| {
+            (
+                free_pitch + sp0 * m0 + sp1 * m1 + sp * mf,
+                free_rate + s0 * m0 + s1 * m1 + s * mf,
+            )
+        };
+        let friction = self.friction_on();
+        let mut cap = if friction {
+            self.actuator.friction_capacity_nm(gas, th0)?
+        } else {
+            0.0
+        };
+        let cap_start = cap;
+        let mut m1 = m0 + slope * tau;
+        let law = self.options.pneumatic.friction_law;
+        let scale = self.actuator.params().friction_velocity_scale_rad_s;
+        let fr = |m1: f64, cap: f64| {
+            if friction && s > 0.0 {
+                let v = free_rate + s0 * m0 + s1 * m1;
+                match law {
+                    FrictionLaw::Stick => implicit_coulomb_moment(cap, v, s),
+                    FrictionLaw::Regularized => implicit_regularized_moment(cap, v, s, scale),
+                    FrictionLaw::Sign => explicit_sign_moment(cap, om0),
+                }
+            } else {
+                0.0
+            }
+        };
+        let mut m_f = fr(m1, cap);
+        let mut end = end_of(m1, m_f);
+        let start_gas = (self.options.corrections > 1).then_some(*gas);
+        let mut change = 0.0;
+        let mut substeps = 0;
+        for pass in 0..self.options.corrections {
+            if pass > 0
+                && let Some(g) = start_gas
+            {
+                *gas = g;
+            }
+            let motion = Motion::Hermite {
+                pitch_start_rad: th0,
+                rate_start_rad_s: om0,
+                pitch_end_rad: end.0,
+                rate_end_rad_s: end.1,
+            };
+            let rep = self
+                .actuator
+                .step_in_window_checked_by_caller(gas, t, tau, &motion, window)?;
+            substeps += rep.substeps;
+            m1 = self.actuator.pressure_moment_nm(gas, end.0)?;
+            if friction {
+                let pressure_end_pa = self.actuator.pressures_pa(gas, end.0)?;
+                cap = 0.5
+                    * (cap_start
+                        + self
+                            .actuator
+                            .friction_capacity_from_pressures(pressure_end_pa));
+            }
+            m_f = fr(m1, cap);
+            let before = end.0;
+            end = end_of(m1, m_f);
+            change = (end.0 - before).abs();
+        }
+        let finite = st.add_inputs(l, &w.free, m0 + m_f, m1 + m_f, &mut w.next);
+        Ok((
+            Piece {
+                end,
+                pressure_moment_nm: 0.5 * (m0 + m1),
+                friction_moment_nm: m_f,
+                corrector_change_rad: change,
+                gas_substeps: substeps,
+                finite,
+            },
+            m1,
+        ))
+    }
+
     /// Appends the sample at `t` of state `x` with pitch and rate `(th, om)`.
     #[inline(always)]
     fn record(
@@ -500,6 +625,9 @@ impl CoupledSimulation {
             mass_filled_kg: [0.0; 2],
         };
         let mut guess = self.actuator.pressure_moment_nm(&gas, th0)?;
+        // The first-order hold: the previous piece's moment slope, N·m/s (its predictor).
+        let first_order = self.stepper.first_order();
+        let mut slope = 0.0;
         let mut stop = StopReason::Completed;
         // The actuator's next switch time after `t` and the valves until then, looked up again
         // only once `t` reaches it (the switch instants form a fixed set, so the cached value is
@@ -535,23 +663,46 @@ impl CoupledSimulation {
                 let end = if sw < t1 - eps { sw } else { t1 };
                 let tau = end - t;
                 let l = self.stepper.length(tau)?;
-                let piece =
-                    match self.piece(&x, outputs, &mut gas, t, tau, l, guess, &window, &mut w) {
-                        Ok(p) => p,
-                        Err(PneumaticError::PistonBottomedOut { cylinder, .. }) => {
-                            if at_stop.is_none() {
-                                stop = StopReason::PistonBottomedOut {
-                                    time_s: t,
-                                    cylinder,
-                                };
-                            }
-                            break 'steps;
+                let result = if first_order {
+                    // `guess` is the start state's pressure moment `M₀` here.
+                    self.piece_first_order(
+                        &x,
+                        outputs,
+                        &mut gas,
+                        t,
+                        tau,
+                        l,
+                        (guess, slope),
+                        &window,
+                        &mut w,
+                    )
+                    .and_then(|(p, m1)| {
+                        slope = (m1 - guess) / tau;
+                        Ok((p, self.actuator.pressure_moment_nm(&gas, p.end.0)?))
+                    })
+                } else {
+                    self.piece(&x, outputs, &mut gas, t, tau, l, guess, &window, &mut w)
+                        .map(|p| {
+                            let m = p.pressure_moment_nm;
+                            (p, m)
+                        })
+                };
+                let (piece, next_guess) = match result {
+                    Ok(p) => p,
+                    Err(PneumaticError::PistonBottomedOut { cylinder, .. }) => {
+                        if at_stop.is_none() {
+                            stop = StopReason::PistonBottomedOut {
+                                time_s: t,
+                                cylinder,
+                            };
                         }
-                        Err(e) => return Err(e.into()),
-                    };
+                        break 'steps;
+                    }
+                    Err(e) => return Err(e.into()),
+                };
                 std::mem::swap(&mut x, &mut w.next);
                 outputs = piece.end;
-                guess = piece.pressure_moment_nm;
+                guess = next_guess;
                 mp_int += piece.pressure_moment_nm * tau;
                 mf_int += piece.friction_moment_nm * tau;
                 diag.max_corrector_change_rad = diag

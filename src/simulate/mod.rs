@@ -33,13 +33,16 @@ pub mod summary;
 pub use classify::{Classification, ClassifierOptions, Guard, GuardStop, Response, classify};
 pub use command::{DutyCommand, actuator_for};
 pub use coupled::{
-    CoupledSimulation, RunDiagnostics, SimulationOptions, SimulationResult, StopReason,
+    CoupledSimulation, MomentHold, RunDiagnostics, SimulationOptions, SimulationResult,
+    StopReason,
 };
 pub use history::TimeHistory;
 pub use stepper::StructuralStepper;
 pub use summary::{CycleStats, SimulationSummary};
 
 use crate::model::Model;
+use crate::pneumatic::ActuatorSpec;
+use crate::system::state_space::StateSpace;
 use crate::system::{AeroelasticSystem, BuiltStructure};
 
 /// The fraction of the shortest modal period allowed as Δt.
@@ -90,6 +93,17 @@ pub enum SimulationError {
         limit_s: f64,
     },
     #[error(
+        "time step {dt_s} s is larger than {fraction} of the period of the response band's \
+         highest frequency ({frequency_hz:.1} Hz) with the first-order hold of the pneumatic \
+         moment: allowed is Δt ≤ {limit_s:.3e} s"
+    )]
+    FirstOrderTimeStepTooLarge {
+        dt_s: f64,
+        frequency_hz: f64,
+        fraction: f64,
+        limit_s: f64,
+    },
+    #[error(
         "numerical failure at t = {time_s} s: state entry {index} of {n_states} is {value} \
          (not a response of the fin: the computation broke down; check the model's actuator and \
          structural values and the time step)"
@@ -123,6 +137,89 @@ pub fn max_time_step_s(sys: &AeroelasticSystem) -> Option<(f64, usize, f64)> {
                 m.frequency_hz,
             )
         })
+}
+
+/// The moment hold of a run ([`MomentHold::Auto`] resolved: the zero-order hold within the
+/// highest mode's step limit, the first-order hold beyond it), or the error of a Δt beyond the
+/// limit of the hold that applies.
+pub fn resolved_hold(
+    sys: &AeroelasticSystem,
+    ss: &StateSpace,
+    options: &SimulationOptions,
+) -> Result<MomentHold, SimulationError> {
+    let dt_s = options.time_step_s;
+    let mode_limit = max_time_step_s(sys).filter(|(limit_s, _, _)| dt_s > *limit_s);
+    let hold = match (options.hold, mode_limit) {
+        (MomentHold::Auto, None) => MomentHold::Zero,
+        (MomentHold::Auto, Some(_)) => MomentHold::FirstOrder,
+        (h, _) => h,
+    };
+    match (hold, mode_limit) {
+        (MomentHold::Zero, Some((limit_s, mode, frequency_hz))) => {
+            Err(SimulationError::TimeStepTooLarge {
+                dt_s,
+                mode,
+                frequency_hz,
+                fraction: MAX_STEP_FRACTION_OF_PERIOD,
+                limit_s,
+            })
+        }
+        (MomentHold::FirstOrder, _) => match first_order_time_step_s(sys, ss) {
+            Some((limit_s, frequency_hz)) if dt_s > limit_s => {
+                Err(SimulationError::FirstOrderTimeStepTooLarge {
+                    dt_s,
+                    frequency_hz,
+                    fraction: MAX_STEP_FRACTION_OF_PERIOD,
+                    limit_s,
+                })
+            }
+            _ => Ok(hold),
+        },
+        _ => Ok(hold),
+    }
+}
+
+/// The largest Δt of the first-order hold, and the frequency that sets it (`None` when nothing
+/// limits it): [`MAX_STEP_FRACTION_OF_PERIOD`] of the period of the response band's highest
+/// frequency — the actuator's frequency [`actuator_frequency_hz`] or the highest mode up to
+/// [`RESPONSE_BAND_FACTOR`] times it, whichever is higher. The modes above the band follow the
+/// moment quasi-statically (their dynamic amplification at the actuator's frequency is below
+/// 1/(1 − 1/10²) ≈ 1.01), and the first-order hold integrates them exactly for a moment linear
+/// over the step: they set no limit (docs/theory.md, "First-order hold of the pneumatic
+/// moment"; the error-vs-Δt study of `tests/first_order_hold.rs`).
+pub fn first_order_time_step_s(sys: &AeroelasticSystem, ss: &StateSpace) -> Option<(f64, f64)> {
+    let spec = sys.model.actuator?;
+    let f_a = actuator_frequency_hz(&spec, ss)?;
+    let band = RESPONSE_BAND_FACTOR * f_a;
+    let top = sys
+        .modal()
+        .modes
+        .iter()
+        .map(|m| m.frequency_hz)
+        .filter(|f| *f > 0.0 && *f <= band)
+        .fold(f_a, f64::max);
+    Some((MAX_STEP_FRACTION_OF_PERIOD / top, top))
+}
+
+/// The response band of the first-order hold in multiples of the actuator's frequency.
+pub const RESPONSE_BAND_FACTOR: f64 = 10.0;
+
+/// The actuator's frequency, Hz: the fin's pitch on the pneumatic spring of Eq 17 at its
+/// stiffest, both cylinders at the supply pressure at mid-stroke: `ω_a² = k_max / I`,
+/// `k_max = 2 n (Ā d)² P_s / V₀`, with `1/I` the largest single-state term `c_θ',i b_i` of the
+/// pitch acceleration per unit hinge moment (`r²/m` of the mode that carries the pitch — the
+/// fin's rigid pitch; the sum over all modes would grow with the local root rotation of the
+/// high modes, which follow the moment quasi-statically). `None` when it is not positive and
+/// finite.
+pub fn actuator_frequency_hz(spec: &ActuatorSpec, ss: &StateSpace) -> Option<f64> {
+    let ad = spec.piston_area_m2 * spec.arm_m;
+    let n = spec.options.polytropic_exponent;
+    let k = 2.0 * n * ad * ad * spec.supply_pressure_pa / spec.cylinder_volume_m3;
+    let inverse_inertia = (0..ss.b.nrows())
+        .map(|i| ss.c[(1, i)] * ss.b[(i, 0)])
+        .fold(0.0, f64::max);
+    let w2 = k * inverse_inertia;
+    (w2 > 0.0 && w2.is_finite()).then(|| w2.sqrt() / (2.0 * std::f64::consts::PI))
 }
 
 /// The simulation options a model file asks for: its `[analysis]` time step and duration and
@@ -176,19 +273,10 @@ pub fn setup(
             }
         }
     }
-    if let Some((limit_s, mode, frequency_hz)) = max_time_step_s(sys)
-        && options.time_step_s > limit_s
-    {
-        return Err(SimulationError::TimeStepTooLarge {
-            dt_s: options.time_step_s,
-            mode,
-            frequency_hz,
-            fraction: MAX_STEP_FRACTION_OF_PERIOD,
-            limit_s,
-        });
-    }
-    let actuator = actuator_for(&spec, options.pneumatic, command, options.friction)?;
     let ss = sys.time_state_space(velocity_m_s)?;
+    let mut options = options;
+    options.hold = resolved_hold(sys, &ss, &options)?;
+    let actuator = actuator_for(&spec, options.pneumatic, command, options.friction)?;
     let label = command.step_fraction();
     CoupledSimulation::from_parts(&ss, actuator, options, velocity_m_s, label)
 }

@@ -30,7 +30,7 @@ use faer::{Accum, Mat, MatMut, MatRef, Par};
 
 use crate::linalg::LinalgError;
 use crate::linalg::matvec::ColumnMajor;
-use crate::linalg::zoh::{Discrete, discretize};
+use crate::linalg::zoh::{Discrete, discretize, discretize_first_order};
 use crate::system::state_space::StateSpace;
 
 /// Sub-step pairs kept for reuse.
@@ -54,6 +54,8 @@ pub struct StructuralStepper {
     full: Transition,
     cache: Vec<Transition>,
     misses: usize,
+    /// Whether the transitions carry the first-order hold's `Γ₀, Γ₁` (see [`Self::first_order`]).
+    first_order: bool,
 }
 
 /// One `Φ(τ), Γ(τ)` pair in flat storage, with its output sensitivities.
@@ -68,6 +70,11 @@ struct Transition {
     /// `c_pitch·Γ` and `c_rate·Γ`.
     pitch_per_moment: f64,
     rate_per_moment: f64,
+    /// The first-order hold's `[Γ₀, Γ₁]` (the weights of the start and end moments; empty for
+    /// the zero-order hold) and their pitch and rate sensitivities `c·Γ₀, c·Γ₁`.
+    gamma01: [Vec<f64>; 2],
+    pitch_per_moment01: [f64; 2],
+    rate_per_moment01: [f64; 2],
 }
 
 impl Transition {
@@ -94,7 +101,36 @@ impl Transition {
             rate_per_moment: dot(rate_row, &gamma),
             phi,
             gamma,
+            gamma01: [Vec::new(), Vec::new()],
+            pitch_per_moment01: [0.0; 2],
+            rate_per_moment01: [0.0; 2],
         }
+    }
+
+    /// The first-order hold's transition: `Φ, Γ` and `Γ₀ = Γ − Γ₁`, `Γ₁` from one augmented
+    /// exponential ([`discretize_first_order`]).
+    fn first_order(
+        a: &Mat<f64>,
+        b: &Mat<f64>,
+        dt_s: f64,
+        pitch_row: &[f64],
+        rate_row: &[f64],
+    ) -> Result<Self, LinalgError> {
+        let f = discretize_first_order(a.as_ref(), b.as_ref(), dt_s)?;
+        let zoh = Discrete {
+            phi: f.phi,
+            gamma: f.gamma,
+            dt_s,
+        };
+        let mut tr = Self::new(&zoh, pitch_row, rate_row);
+        let n = zoh.phi.nrows();
+        let g1: Vec<f64> = (0..n).map(|i| f.gamma1[(i, 0)]).collect();
+        let g0: Vec<f64> = (0..n).map(|i| zoh.gamma[(i, 0)] - g1[i]).collect();
+        let dot = |row: &[f64], col: &[f64]| row.iter().zip(col).map(|(c, g)| c * g).sum();
+        tr.pitch_per_moment01 = [dot(pitch_row, &g0), dot(pitch_row, &g1)];
+        tr.rate_per_moment01 = [dot(rate_row, &g0), dot(rate_row, &g1)];
+        tr.gamma01 = [g0, g1];
+        Ok(tr)
     }
 }
 
@@ -111,12 +147,23 @@ pub enum StepLength {
 }
 
 impl StructuralStepper {
-    /// Discretize `ss` at the step `dt_s`.
+    /// Discretize `ss` at the step `dt_s` (zero-order hold).
     pub fn new(ss: &StateSpace, dt_s: f64) -> Result<Self, LinalgError> {
+        Self::with_hold(ss, dt_s, false)
+    }
+
+    /// Discretize `ss` at the step `dt_s`; with `first_order` every transition also carries
+    /// the first-order hold's `Γ₀, Γ₁` (its `Φ, Γ` then come from the larger augmented
+    /// exponential: equal to the zero-order hold's to round-off, not bit for bit).
+    pub fn with_hold(ss: &StateSpace, dt_s: f64, first_order: bool) -> Result<Self, LinalgError> {
         let n = ss.a.nrows();
         let pitch_row: Vec<f64> = (0..n).map(|j| ss.c[(0, j)]).collect();
         let rate_row: Vec<f64> = (0..n).map(|j| ss.c[(1, j)]).collect();
-        let full = Transition::new(&discretize(&ss.a, &ss.b, dt_s)?, &pitch_row, &rate_row);
+        let full = if first_order {
+            Transition::first_order(&ss.a, &ss.b, dt_s, &pitch_row, &rate_row)?
+        } else {
+            Transition::new(&discretize(&ss.a, &ss.b, dt_s)?, &pitch_row, &rate_row)
+        };
         Ok(Self {
             a: ss.a.clone(),
             b: ss.b.clone(),
@@ -125,7 +172,14 @@ impl StructuralStepper {
             full,
             cache: Vec::with_capacity(CACHE_CAPACITY),
             misses: 0,
+            first_order,
         })
+    }
+
+    /// Whether the transitions carry the first-order hold (the moment linear over a step
+    /// between its start and end values): [`Self::add_inputs`] and the `…01` sensitivities.
+    pub fn first_order(&self) -> bool {
+        self.first_order
     }
 
     pub fn n_states(&self) -> usize {
@@ -161,11 +215,15 @@ impl StructuralStepper {
         {
             return Ok(StepLength::Cached(i));
         }
-        let d = Transition::new(
-            &discretize(&self.a, &self.b, tau_s)?,
-            &self.pitch_row,
-            &self.rate_row,
-        );
+        let d = if self.first_order {
+            Transition::first_order(&self.a, &self.b, tau_s, &self.pitch_row, &self.rate_row)?
+        } else {
+            Transition::new(
+                &discretize(&self.a, &self.b, tau_s)?,
+                &self.pitch_row,
+                &self.rate_row,
+            )
+        };
         self.misses += 1;
         if self.cache.len() == CACHE_CAPACITY {
             self.cache.remove(0);
@@ -278,6 +336,50 @@ impl StructuralStepper {
             };
         }
         sized!(2 4 6 8 10 12 14 16 18 20)
+    }
+
+    /// The first-order hold's `Γ₀` and `Γ₁` columns of a transition (empty for the zero-order
+    /// hold).
+    pub fn input_columns01(&self, l: StepLength) -> [&[f64]; 2] {
+        let g = &self.transition(l).gamma01;
+        [&g[0], &g[1]]
+    }
+
+    /// `x_next = free + Γ₀ u₀ + Γ₁ u₁` (the first-order hold: `u₀`, `u₁` the moments at the
+    /// step's start and end, N·m), and whether every entry of `x_next` is finite. Only for a
+    /// stepper [`Self::first_order`].
+    #[inline(always)]
+    pub fn add_inputs(
+        &self,
+        l: StepLength,
+        free: &[f64],
+        u0_nm: f64,
+        u1_nm: f64,
+        x_next: &mut [f64],
+    ) -> bool {
+        let [g0, g1] = &self.transition(l).gamma01;
+        let mut zero = [0.0; 4];
+        for (i, ((o, &fi), (&a, &b))) in x_next
+            .iter_mut()
+            .zip(free)
+            .zip(g0.iter().zip(g1))
+            .enumerate()
+        {
+            *o = fi + a * u0_nm + b * u1_nm;
+            zero[i % 4] += *o * 0.0;
+        }
+        (zero[0] + zero[1]) + (zero[2] + zero[3]) == 0.0
+    }
+
+    /// `(c_pitch·Γ₀, c_pitch·Γ₁)`: the end-of-step pitch per unit start and end moment of the
+    /// first-order hold.
+    pub fn pitch_per_moment01(&self, l: StepLength) -> [f64; 2] {
+        self.transition(l).pitch_per_moment01
+    }
+
+    /// `(c_rate·Γ₀, c_rate·Γ₁)`: the end-of-step pitch rate per unit start and end moment.
+    pub fn rate_per_moment01(&self, l: StepLength) -> [f64; 2] {
+        self.transition(l).rate_per_moment01
     }
 
     /// `∂θ'_end/∂M = c_rate·Γ`, the end-of-step pitch-rate sensitivity to the held moment.

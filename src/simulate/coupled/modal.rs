@@ -63,7 +63,10 @@ struct ModalStep {
     d: Vec<f64>,
     /// The real eigenvalues' factors.
     e: Vec<f64>,
+    /// `T⁻¹ Γ` (the first-order hold: `T⁻¹ Γ₀`) and the first-order hold's `T⁻¹ Γ₁` (empty
+    /// for the zero-order hold).
     g: Vec<f64>,
+    g1: Vec<f64>,
     pitch_d: Vec<f64>,
     rate_d: Vec<f64>,
 }
@@ -216,10 +219,18 @@ impl ModalBasis {
         if off.is_nan() || off > OFF_BLOCK_TOLERANCE * big {
             return None;
         }
-        let gamma = stepper.input_column(l);
-        let g: Vec<f64> = (0..n)
-            .map(|i| (0..n).map(|j| self.t_inv[(i, j)] * gamma[j]).sum())
-            .collect();
+        let modal_of = |gamma: &[f64]| -> Vec<f64> {
+            (0..n)
+                .map(|i| (0..n).map(|j| self.t_inv[(i, j)] * gamma[j]).sum())
+                .collect()
+        };
+        // The first-order hold: `T⁻¹ Γ₀` in `g` (the start moment's) and `T⁻¹ Γ₁` in `g1`.
+        let (g, g1) = if stepper.first_order() {
+            let [g0, g1] = stepper.input_columns01(l);
+            (modal_of(g0), modal_of(g1))
+        } else {
+            (modal_of(stepper.input_column(l)), Vec::new())
+        };
         let a: Vec<f64> = (0..p).map(|k| dm[(k, k)]).collect();
         let b: Vec<f64> = (0..p).map(|k| dm[(k, p + k)]).collect();
         let c: Vec<f64> = (0..p).map(|k| dm[(p + k, k)]).collect();
@@ -249,6 +260,7 @@ impl ModalBasis {
             d,
             e,
             g,
+            g1,
             pitch_d,
             rate_d,
         })
@@ -270,6 +282,7 @@ impl ModalBasis {
     /// `δy ← D δy + (T⁻¹ Γ) δM` for every column (`du` its moment tangent).
     pub fn advance(&self, step: usize, y: &mut Mat<f64>, du: &[f64]) {
         let s = &self.steps[step];
+        debug_assert!(s.g1.is_empty());
         #[cfg(target_arch = "x86_64")]
         if self.fused {
             // SAFETY: as in `free_outputs`.
@@ -277,6 +290,30 @@ impl ModalBasis {
             return;
         }
         advance_body::<false>(s, self.pairs, y, du);
+    }
+}
+
+impl ModalBasis {
+    /// The first-order hold's `δy ← D δy + (T⁻¹ Γ₀) δM₀ + (T⁻¹ Γ₁) δM₁` for every column
+    /// (`du0`, `du1` the start and end moments' tangents): the zero-order update with `T⁻¹ Γ₀`,
+    /// then `T⁻¹ Γ₁ δM₁` added.
+    pub fn advance_first_order(&self, step: usize, y: &mut Mat<f64>, du0: &[f64], du1: &[f64]) {
+        let s = &self.steps[step];
+        debug_assert_eq!(s.g1.len(), s.g.len());
+        #[cfg(target_arch = "x86_64")]
+        if self.fused {
+            // SAFETY: as in `free_outputs`.
+            unsafe { advance_fused(s, self.pairs, y, du0) };
+        } else {
+            advance_body::<false>(s, self.pairs, y, du0);
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        advance_body::<false>(s, self.pairs, y, du0);
+        for (c, &d) in du1.iter().enumerate() {
+            for (yk, &g) in y.col_as_slice_mut(c).iter_mut().zip(&s.g1) {
+                *yk += g * d;
+            }
+        }
     }
 }
 

@@ -120,6 +120,36 @@ impl Structural {
         }
     }
 
+    /// The first-order hold's `δx ← Φ δx + Γ₀ δM₀ + Γ₁ δM₁` of the piece `l` whose free
+    /// response [`Self::free`] computed.
+    fn advance_first_order(
+        &mut self,
+        st: &StructuralStepper,
+        l: StepLength,
+        modal: &ModalState,
+        du0: &[f64],
+        du1: &[f64],
+    ) {
+        match self {
+            Structural::Dense { dx, dfree } => {
+                let n2 = dx.nrows();
+                for (c, (&u0, &u1)) in du0.iter().zip(du1).enumerate() {
+                    st.add_inputs(
+                        l,
+                        &dfree.col_as_slice(c)[..n2],
+                        u0,
+                        u1,
+                        dx.col_as_slice_mut(c),
+                    );
+                }
+            }
+            Structural::Modal { y, step } => match modal {
+                ModalState::Built(basis) => basis.advance_first_order(*step, y, du0, du1),
+                _ => unreachable!("modal columns come with a built basis"),
+            },
+        }
+    }
+
     /// `δx ← Φ δx + Γ δM` of the piece `l` whose free response [`Self::free`] computed.
     fn advance(&mut self, st: &StructuralStepper, l: StepLength, modal: &ModalState, du: &[f64]) {
         match self {
@@ -167,8 +197,12 @@ pub struct TangentRun {
 
 /// The tangent columns of the state (column `c` = derivative with respect to `z_start[c]`).
 struct Tangent {
-    /// `δM` of the held moment of the piece (with friction's).
+    /// `δM` of the held moment of the piece (with friction's); the first-order hold's end
+    /// moment's in `du1` (its start moment's in `du`).
     du: Vec<f64>,
+    du1: Vec<f64>,
+    /// The first-order hold's predictor slope's tangent.
+    dslope: Vec<f64>,
     dgas: [Vec<f64>; 2],
     dguess: Vec<f64>,
     /// `δθ, δθ'` of the carried outputs, and of the free response's.
@@ -316,6 +350,8 @@ impl CoupledSimulation {
         };
         let mut tg = Tangent {
             du: vec![0.0; m],
+            du1: vec![0.0; m],
+            dslope: vec![0.0; m],
             dgas: [0, 1].map(|i| (0..m).map(|c| f64::from(u8::from(c == n2 + i))).collect()),
             dguess: vec![0.0; m],
             dth: (0..m).map(|c| col(&pitch, c)).collect(),
@@ -332,6 +368,8 @@ impl CoupledSimulation {
             dcap: vec![0.0; m],
         };
         let friction = self.friction_on();
+        let first_order = self.stepper.first_order();
+        let mut slope = 0.0;
         let mut slipping_pieces = 0;
         for c in 0..m {
             let dg = [tg.dgas[0][c], tg.dgas[1][c]];
@@ -359,6 +397,48 @@ impl CoupledSimulation {
                 let tau = end - t;
                 let l = self.stepper.length(tau)?;
                 let st = &self.stepper;
+                if first_order {
+                    let (free_pitch, free_rate) = st.free_with_outputs(l, &x, &mut free);
+                    structural.free(st, l, modal, &mut tg.dfp, &mut tg.dfr);
+                    let piece = match self.piece_first_order_tangent(
+                        &mut gas,
+                        (t, tau, l),
+                        outputs,
+                        (free_pitch, free_rate),
+                        (guess, slope),
+                        &window,
+                        &mut tg,
+                    ) {
+                        Ok(p) => p,
+                        Err(PneumaticError::PistonBottomedOut { .. }) => return Ok(None),
+                        Err(e) => return Err(e.into()),
+                    };
+                    let (end_pr, m1, m_f, slipping) = piece;
+                    let st = &self.stepper;
+                    slipping_pieces += usize::from(slipping);
+                    finite = st.add_inputs(l, &free, guess + m_f, m1 + m_f, &mut next);
+                    structural.advance_first_order(st, l, modal, &tg.du, &tg.du1);
+                    std::mem::swap(&mut tg.dgas, &mut tg.dgas_new);
+                    slope = (m1 - guess) / tau;
+                    for c in 0..m {
+                        tg.dslope[c] = (tg.dm[c] - tg.dguess[c]) / tau;
+                    }
+                    std::mem::swap(&mut x, &mut next);
+                    outputs = end_pr;
+                    // The next piece's start moment, as `run` computes it.
+                    let (m0, g0) = match self.actuator.pressure_moment_gradient(&gas, outputs.0) {
+                        Ok(v) => v,
+                        Err(PneumaticError::PistonBottomedOut { .. }) => return Ok(None),
+                        Err(e) => return Err(e.into()),
+                    };
+                    guess = m0;
+                    for c in 0..m {
+                        tg.dguess[c] =
+                            g0[0] * tg.dgas[0][c] + g0[1] * tg.dgas[1][c] + g0[2] * tg.dth[c];
+                    }
+                    t = end;
+                    continue;
+                }
                 // The piece of `run`, with the tangent alongside.
                 let (free_pitch, free_rate) = st.free_with_outputs(l, &x, &mut free);
                 structural.free(st, l, modal, &mut tg.dfp, &mut tg.dfr);
@@ -529,5 +609,137 @@ impl CoupledSimulation {
             slipping_pieces,
             modal_basis,
         }))
+    }
+}
+
+impl CoupledSimulation {
+    /// The first-order-hold piece of [`Self::run`] (`CoupledSimulation::piece_first_order`,
+    /// the same operations in the same order) with its tangent: on entry `tg.dguess` holds
+    /// `δM₀`, `tg.dslope` the predictor slope's, `tg.dfp`, `tg.dfr` the free response's pitch
+    /// and rate tangents, `tg.dgas`, `tg.dth`, `tg.dom` the start's; on return `tg.dm` holds
+    /// `δM₁`, `tg.du` and `tg.du1` the start and end inputs' `δ(M₀ + M_fr)`, `δ(M₁ + M_fr)`,
+    /// `tg.dgas_new` the end masses', `tg.dth`, `tg.dom` the end's. Returns the end pitch and
+    /// rate, `M₁`, the friction moment and whether it slipped.
+    #[allow(clippy::too_many_arguments)]
+    fn piece_first_order_tangent(
+        &self,
+        gas: &mut ActuatorState,
+        (t, tau, l): (f64, f64, StepLength),
+        (th_s, om_s): (f64, f64),
+        (free_pitch, free_rate): (f64, f64),
+        (m0, slope): (f64, f64),
+        window: &SwitchWindow,
+        tg: &mut Tangent,
+    ) -> Result<((f64, f64), f64, f64, bool), PneumaticError> {
+        let st = &self.stepper;
+        let m = tg.du.len();
+        let ([sp0, sp1], [s0, s1]) = (st.pitch_per_moment01(l), st.rate_per_moment01(l));
+        let (sp, s) = (sp0 + sp1, s0 + s1);
+        let end_of = |m1: f64, mf: f64| {
+            (
+                free_pitch + sp0 * m0 + sp1 * m1 + sp * mf,
+                free_rate + s0 * m0 + s1 * m1 + s * mf,
+            )
+        };
+        let friction = self.friction_on();
+        let frictional = friction && s > 0.0;
+        let (cap_start, gcs) = if friction {
+            self.actuator.friction_capacity_gradient(gas, th_s)?
+        } else {
+            (0.0, [0.0; 3])
+        };
+        let mut m1 = m0 + slope * tau;
+        for c in 0..m {
+            tg.dm[c] = tg.dguess[c] + tg.dslope[c] * tau;
+        }
+        let mut m_f = 0.0;
+        let mut slipping = false;
+        tg.dmf.fill(0.0);
+        if frictional {
+            for c in 0..m {
+                tg.dcap_start[c] =
+                    gcs[0] * tg.dgas[0][c] + gcs[1] * tg.dgas[1][c] + gcs[2] * tg.dth[c];
+                tg.dv[c] = tg.dfr[c] + s0 * tg.dguess[c] + s1 * tg.dm[c];
+            }
+            (m_f, slipping) = friction_tangent(
+                cap_start,
+                free_rate + s0 * m0 + s1 * m1,
+                s,
+                &tg.dv,
+                &tg.dcap_start,
+                &mut tg.dmf,
+            );
+        }
+        let mut end_pr = end_of(m1, m_f);
+        let start_gas = *gas;
+        for pass in 0..self.options.corrections {
+            if pass > 0 {
+                *gas = start_gas;
+            }
+            for c in 0..m {
+                tg.dend[0][c] = tg.dfp[c] + sp0 * tg.dguess[c] + sp1 * tg.dm[c] + sp * tg.dmf[c];
+                tg.dend[1][c] = tg.dfr[c] + s0 * tg.dguess[c] + s1 * tg.dm[c] + s * tg.dmf[c];
+            }
+            let motion = Motion::Hermite {
+                pitch_start_rad: th_s,
+                rate_start_rad_s: om_s,
+                pitch_end_rad: end_pr.0,
+                rate_end_rad_s: end_pr.1,
+            };
+            let (_, jac) = self
+                .actuator
+                .step_in_window_with_tangent(gas, t, tau, &motion, window)?;
+            for c in 0..m {
+                let din = [
+                    tg.dgas[0][c],
+                    tg.dgas[1][c],
+                    tg.dth[c],
+                    tg.dom[c],
+                    tg.dend[0][c],
+                    tg.dend[1][c],
+                ];
+                let dot = |row: &[f64; 6]| row.iter().zip(&din).map(|(a, b)| a * b).sum::<f64>();
+                tg.dgas_new[0][c] = dot(&jac[0]);
+                tg.dgas_new[1][c] = dot(&jac[1]);
+            }
+            let (m_end, g1) = self.actuator.pressure_moment_gradient(gas, end_pr.0)?;
+            m1 = m_end;
+            for c in 0..m {
+                tg.dm[c] = g1[0] * tg.dgas_new[0][c]
+                    + g1[1] * tg.dgas_new[1][c]
+                    + g1[2] * tg.dend[0][c];
+            }
+            if friction {
+                let (cap_end, gce) = self.actuator.friction_capacity_gradient(gas, end_pr.0)?;
+                let cap = 0.5 * (cap_start + cap_end);
+                if frictional {
+                    for c in 0..m {
+                        tg.dcap[c] = 0.5
+                            * (tg.dcap_start[c]
+                                + gce[0] * tg.dgas_new[0][c]
+                                + gce[1] * tg.dgas_new[1][c]
+                                + gce[2] * tg.dend[0][c]);
+                        tg.dv[c] = tg.dfr[c] + s0 * tg.dguess[c] + s1 * tg.dm[c];
+                    }
+                    (m_f, slipping) = friction_tangent(
+                        cap,
+                        free_rate + s0 * m0 + s1 * m1,
+                        s,
+                        &tg.dv,
+                        &tg.dcap,
+                        &mut tg.dmf,
+                    );
+                }
+            }
+            end_pr = end_of(m1, m_f);
+        }
+        for c in 0..m {
+            let (u0, u1) = (tg.dguess[c] + tg.dmf[c], tg.dm[c] + tg.dmf[c]);
+            tg.du[c] = u0;
+            tg.du1[c] = u1;
+            tg.dth[c] = tg.dfp[c] + sp0 * u0 + sp1 * u1;
+            tg.dom[c] = tg.dfr[c] + s0 * u0 + s1 * u1;
+        }
+        Ok((end_pr, m1, m_f, slipping))
     }
 }
