@@ -5,7 +5,8 @@
 //!
 //! `floquet boundary DC 40 %/<modes>` (issue 18): the Floquet boundary at DC 40 % of the
 //! clamped fin with 5, 10, 20 and 40 modes at its largest allowed Δt (from 535 m/s in 5 m/s
-//! steps, bisection to 0.05 m/s). Criterion times 5 and 10 modes; 20 and 40 (seconds to
+//! steps, bisection to 0.05 m/s), and with the first-order hold at Δt = 1e-4 s for 10, 20 and
+//! 40 modes. Criterion times 5 and 10 modes; 20 and 40 (seconds to
 //! minutes each) are timed once by a plain loop, printed. Only these:
 //! `cargo bench --bench boundary -- "floquet boundary DC 40"`.
 //! Run with `cargo bench --bench boundary`; figures go to docs/performance.md.
@@ -85,8 +86,21 @@ fn floquet_sizes(c: &mut Criterion) {
     let mut g = c.benchmark_group("floquet boundary DC 40 %");
     g.sample_size(10);
     let mut once = Vec::new();
-    for modes in fin::SIZES {
-        let (sys, simulation) = fin::fin(modes);
+    let cases = fin::SIZES
+        .map(|m| (m, false))
+        .into_iter()
+        .chain(fin::FIRST_ORDER_SIZES.map(|m| (m, true)));
+    for (modes, first_order) in cases {
+        let (sys, simulation) = if first_order {
+            fin::fin_first_order(modes)
+        } else {
+            fin::fin(modes)
+        };
+        let hold = if first_order {
+            "first-order hold, 1e-4 s"
+        } else {
+            "zero-order hold at the mode limit"
+        };
         let p = FloquetProtocol {
             velocity_start_m_s: 535.0,
             velocity_max_m_s: 600.0,
@@ -96,18 +110,31 @@ fn floquet_sizes(c: &mut Criterion) {
             floquet: FloquetOptions::default(),
         };
         if modes <= 10 {
-            g.bench_with_input(BenchmarkId::from_parameter(modes), &p, |b, p| {
+            let id = if first_order {
+                BenchmarkId::new("first-order hold", modes)
+            } else {
+                BenchmarkId::from_parameter(modes)
+            };
+            g.bench_with_input(id, &p, |b, p| {
                 b.iter(|| black_box(floquet_boundary(&sys, 0.4, p).expect("boundary")))
             });
         } else {
             let start = Instant::now();
             let r = floquet_boundary(&sys, 0.4, &p).expect("boundary");
-            once.push((modes, start.elapsed().as_secs_f64(), r.flutter_velocity_m_s));
+            once.push((
+                modes,
+                hold,
+                start.elapsed().as_secs_f64(),
+                r.flutter_velocity_m_s,
+            ));
         }
     }
     g.finish();
-    for (modes, s, u) in once {
-        println!("floquet boundary DC 40 %, {modes} modes: {s:.2} s (one run), boundary {u:?} m/s");
+    for (modes, hold, s, u) in once {
+        println!(
+            "floquet boundary DC 40 %, {modes} modes, {hold}: {s:.2} s (one run), boundary \
+             {u:?} m/s"
+        );
     }
 }
 

@@ -91,8 +91,17 @@ fn per_step(c: &mut Criterion) {
     let cmd = DutyCommand::step(0.4).expect("a duty cycle in -1 to 1");
     let mut g = c.benchmark_group("per step");
     let mut timing = Vec::new();
-    for modes in fin::SIZES {
-        let (sys, options) = fin::fin(modes);
+    let cases = fin::SIZES
+        .map(|m| (m, "zero-order hold at the mode limit"))
+        .into_iter()
+        .chain(fin::FIRST_ORDER_SIZES.map(|m| (m, "first-order hold, 1e-4 s")));
+    for (modes, hold) in cases {
+        let first_order = hold.starts_with("first");
+        let (sys, options) = if first_order {
+            fin::fin_first_order(modes)
+        } else {
+            fin::fin(modes)
+        };
         let dt = options.time_step_s;
         let o = SimulationOptions {
             duration_s: 0.04,
@@ -105,7 +114,13 @@ fn per_step(c: &mut Criterion) {
         // states), as in the Floquet map, which runs one simulator cycle after cycle.
         sim.run().expect("runs");
         g.throughput(Throughput::Elements(steps));
-        g.bench_with_input(BenchmarkId::from_parameter(modes), &sim, |b, sim| {
+        assert_eq!(sim.stepper().first_order(), first_order, "{modes} modes");
+        let id = if first_order {
+            BenchmarkId::new("first-order hold", modes)
+        } else {
+            BenchmarkId::from_parameter(modes)
+        };
+        g.bench_with_input(id, &sim, |b, sim| {
             b.iter(|| black_box(sim.clone().run().expect("runs")))
         });
         let runs = (20_000 / steps).max(1);
@@ -118,13 +133,15 @@ fn per_step(c: &mut Criterion) {
                 start.elapsed().as_secs_f64() / runs as f64
             })
             .fold(f64::INFINITY, f64::min);
-        timing.push((modes, dt, best * 1e9 / steps as f64));
+        timing.push((modes, hold, dt, best * 1e9 / steps as f64, best));
     }
     g.finish();
-    for (modes, dt, ns) in timing {
+    for (modes, hold, dt, ns, cycle) in timing {
         println!(
-            "per step, {modes} modes ({} states), dt {dt:.3e} s: {ns:.0} ns per coupled step",
-            2 * modes
+            "per step, {modes} modes ({} states), {hold}, dt {dt:.3e} s: {ns:.0} ns per \
+             coupled step, {:.3} ms per PWM cycle",
+            2 * modes,
+            cycle * 1e3
         );
     }
 }

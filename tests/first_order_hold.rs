@@ -252,3 +252,41 @@ fn the_hold_is_chosen_by_the_step_limit_and_the_limits_are_errors_naming_the_mod
     let forced = setup(&five, 500.0, &command, o(MomentHold::FirstOrder)).expect("set-up");
     assert!(forced.stepper().first_order());
 }
+
+#[test]
+fn the_first_order_hold_converges_at_second_order_with_an_error_independent_of_the_modes() {
+    // Reference: a fine-Δt run of the same scheme (Δt = 1e-4/32 s; its own error is ~1e-3 of
+    // the coarsest's by the measured order), 500 m/s, DC 40 %, 0.2 s from rest — the Δt study
+    // of tests/simulate.rs, now for 5 and 40 modes. Measured (docs/theory.md §12): 1.32e-3°,
+    // 3.28e-4°, 8.16e-5° at 2e-4, 1e-4, 5e-5 s for 5 modes and 1.35e-3°, 3.32e-4°, 8.23e-5° for
+    // 40 (against the reference at 1e-4/64 s); the zero-order hold of the 5-mode fin at 1e-4 s:
+    // 4.48e-4°.
+    let d = 0.2;
+    let mut at_1e4 = Vec::new();
+    for modes in [5, 40] {
+        let sys = fin(modes);
+        let reference = run(&sys, 1e-4 / 32.0, MomentHold::FirstOrder, d);
+        let p2p = reference.summary.pitch_peak_to_peak_deg;
+        let e: Vec<f64> = [2e-4, 1e-4, 5e-5]
+            .iter()
+            .map(|&dt| {
+                max_pitch_difference_deg(&run(&sys, dt, MomentHold::FirstOrder, d), &reference)
+            })
+            .collect();
+        println!("{modes} modes: errors {e:.3e} deg (saw tooth {p2p:.3}°)");
+        for w in e.windows(2) {
+            let order = (w[0] / w[1]).log2();
+            assert!(order > 1.8 && order < 2.3, "{modes} modes: order {order}");
+        }
+        assert!(e[1] < 1.5e-4 * p2p, "{modes} modes: {:e}", e[1]);
+        if modes == 5 {
+            let zoh = max_pitch_difference_deg(&run(&sys, 1e-4, MomentHold::Zero, d), &reference);
+            println!("5 modes, zero-order hold at 1e-4 s: {zoh:.3e} deg");
+            assert!(e[1] < zoh, "first-order {:e} vs zero-order {zoh:e}", e[1]);
+        }
+        at_1e4.push(e[1]);
+    }
+    // The retained modes above the response band do not change the error.
+    let ratio = at_1e4[1] / at_1e4[0];
+    assert!((ratio - 1.0).abs() < 0.05, "40 vs 5 modes at 1e-4 s: {ratio}");
+}

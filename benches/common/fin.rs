@@ -40,3 +40,21 @@ pub fn fin(modes: usize) -> (AeroelasticSystem, SimulationOptions) {
     };
     (sys, options)
 }
+
+/// The sizes benchmarked with the first-order hold at the shipped Δt = 1e-4 s (beyond the
+/// highest mode's step limit from 10 modes on; the 5-mode fin runs the zero-order hold there).
+#[allow(dead_code)]
+pub const FIRST_ORDER_SIZES: [usize; 3] = [10, 20, 40];
+
+/// [`fin`] at the model's own Δt = 1e-4 s with the default hold: the first-order hold of the
+/// pneumatic moment wherever 1e-4 s exceeds the highest mode's step limit (issue 18, "step size
+/// from the physics").
+#[allow(dead_code)]
+pub fn fin_first_order(modes: usize) -> (AeroelasticSystem, SimulationOptions) {
+    let (sys, options) = fin(modes);
+    let options = SimulationOptions {
+        time_step_s: 1e-4,
+        ..options
+    };
+    (sys, options)
+}
