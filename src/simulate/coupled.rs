@@ -16,6 +16,11 @@
 //!    the last correction is reported (`max_corrector_change_rad`) — a direct convergence check —
 //!    and the Δt study of `tests/simulate.rs` shows the result converges with Δt.
 //!
+//! With [`MomentHold::FirstOrder`] the moment is instead linear over each piece between the
+//! start state's pressure moment and the end gas's, `x⁺ = Φ x + Γ₀ M₀ + Γ₁ M₁`
+//! (`CoupledSimulation::piece_first_order`, docs/theory.md §12): exact for the stiff modes,
+//! so Δt is no longer tied to the highest retained mode.
+//!
 //! Since the step-mean moment is what a zero-order hold needs (`Γ` integrates a constant input
 //! exactly; for a moment varying along the step the error is only from its variation), the
 //! scheme is second order in Δt, versus first order for a start-of-step hold.

@@ -20,6 +20,12 @@
 //! the closed-form oscillator and an independent RK4; a Δt study at 1e-4, 5e-5, 2.5e-5 s; an
 //! independent fine-step RK4 of the same coupled ODE (structure + gas) with switches at their
 //! exact times; the gas mass balance; the classifier on synthetic signals with known answers.
+//!
+//! **Step size.** The zero-order hold of the moment needs Δt ≤ 0.2 of the highest mode's
+//! period; the first-order hold ([`MomentHold::FirstOrder`], docs/theory.md §12) only of the
+//! response band's (the actuator's frequency and the modes up to ten times it), and is taken by
+//! default where Δt exceeds the mode limit (`tests/first_order_hold.rs`: its Δt study for 5 and
+//! 40 modes and its exact tangent against the differences).
 
 pub mod classify;
 pub mod command;
@@ -45,7 +51,8 @@ use crate::pneumatic::ActuatorSpec;
 use crate::system::state_space::StateSpace;
 use crate::system::{AeroelasticSystem, BuiltStructure};
 
-/// The fraction of the shortest modal period allowed as Δt.
+/// The fraction of the shortest modal period allowed as Δt (with the first-order hold, of the
+/// response band's shortest period, [`first_order_time_step_s`]).
 pub const MAX_STEP_FRACTION_OF_PERIOD: f64 = 0.2;
 
 /// Errors of a simulation set-up or run; each carries what was wrong.
@@ -236,7 +243,10 @@ pub fn options_for_model(model: &Model) -> SimulationOptions {
 }
 
 /// Set up the coupled simulation of a model at `velocity_m_s` under `command`, checking the
-/// inputs (supersonic velocity for piston theory, subsonic for strip theory, an actuator, Δt against the highest modal period, DC range).
+/// inputs (supersonic velocity for piston theory, subsonic for strip theory, an actuator, DC
+/// range) and resolving the moment hold with its step limit ([`resolved_hold`]: the zero-order
+/// hold within the highest mode's limit, the first-order hold beyond it up to the response
+/// band's limit).
 pub fn setup(
     sys: &AeroelasticSystem,
     velocity_m_s: f64,
