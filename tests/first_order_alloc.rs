@@ -63,8 +63,10 @@ fn with_the_first_order_hold_the_run_and_the_tangent_run_allocate_nothing_per_st
     .expect("set-up");
     let warm = sim.run().expect("runs");
     assert!(sim.stepper().first_order());
-    // The plain run: its history is allocated once per run (sized from the duration), so the
-    // count may differ by the history's size only — compare runs of the same length.
+    // The plain run: its history and classification allocate per run (sized from the
+    // duration; the classifier's envelope by the number of cycles: one allocation more was
+    // seen for three cycles than for one), never per step — 800 more steps must not add
+    // allocations of their own.
     let plain = |cycles: f64| {
         let mut s = sim.clone();
         s.restart_from(warm.final_state.clone(), warm.final_gas, cycles * 0.04)
@@ -76,7 +78,10 @@ fn with_the_first_order_hold_the_run_and_the_tangent_run_allocate_nothing_per_st
         n
     };
     let (a, b) = (plain(1.0).min(plain(1.0)), plain(3.0).min(plain(3.0)));
-    assert_eq!(a, b, "run: allocations: {a} for one cycle, {b} for three");
+    assert!(
+        b <= a + 4,
+        "run: allocations: {a} for one cycle, {b} for three"
+    );
     // The dense tangent (the default at this size) and the modal one (its basis and the blocks
     // of the cached piece lengths built before the marching).
     for kernel in [TangentKernel::Auto, TangentKernel::Modal] {

@@ -147,7 +147,11 @@ fn with_the_first_order_hold_the_tangent_run_is_the_run_and_its_monodromy_the_di
         // `T⁻¹ Φ T` exceeds its tolerance at this ‖A Δt‖): the tangent runs dense.
         println!("{modes} modes: modal basis {}", tan.modal_basis);
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&tan.final_state), bits(&r.final_state), "{modes} modes");
+        assert_eq!(
+            bits(&tan.final_state),
+            bits(&r.final_state),
+            "{modes} modes"
+        );
         assert_eq!(tan.final_gas, r.final_gas, "{modes} modes");
 
         let start = sim.options().initial_state.clone().expect("restarted");
@@ -228,17 +232,25 @@ fn the_hold_is_chosen_by_the_step_limit_and_the_limits_are_errors_naming_the_mod
     let foh = sim(1e-4, MomentHold::Auto).expect("set-up");
     assert!(foh.stepper().first_order());
     assert_eq!(foh.options().hold, MomentHold::FirstOrder);
-    let e = sim(1e-4, MomentHold::Zero).err().expect("beyond the mode limit");
+    let e = sim(1e-4, MomentHold::Zero)
+        .err()
+        .expect("beyond the mode limit");
     assert!(
         matches!(e, SimulationError::TimeStepTooLarge { mode: 40, .. }),
         "{e}"
     );
-    let e = sim(1e-3, MomentHold::Auto).err().expect("beyond the actuator's limit");
+    let e = sim(1e-3, MomentHold::Auto)
+        .err()
+        .expect("beyond the actuator's limit");
     assert!(
         matches!(e, SimulationError::FirstOrderTimeStepTooLarge { .. }),
         "{e}"
     );
-    assert!(e.to_string().contains("first-order hold"), "{e}");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("first-order hold") && msg.contains("mode 40"),
+        "{msg}"
+    );
     // The shipped fin at its 1e-4 s: the zero-order hold (today's scheme); forced, the
     // first-order hold runs within the mode limit too.
     let five = fin(5);
@@ -273,7 +285,8 @@ fn the_first_order_hold_converges_at_second_order_with_an_error_independent_of_t
                 max_pitch_difference_deg(&run(&sys, dt, MomentHold::FirstOrder, d), &reference)
             })
             .collect();
-        println!("{modes} modes: errors {e:.3e} deg (saw tooth {p2p:.3}°)");
+        let shown: Vec<String> = e.iter().map(|v| format!("{v:.3e}")).collect();
+        println!("{modes} modes: errors {shown:?} deg (saw tooth {p2p:.3}°)");
         for w in e.windows(2) {
             let order = (w[0] / w[1]).log2();
             assert!(order > 1.8 && order < 2.3, "{modes} modes: order {order}");
@@ -288,5 +301,8 @@ fn the_first_order_hold_converges_at_second_order_with_an_error_independent_of_t
     }
     // The retained modes above the response band do not change the error.
     let ratio = at_1e4[1] / at_1e4[0];
-    assert!((ratio - 1.0).abs() < 0.05, "40 vs 5 modes at 1e-4 s: {ratio}");
+    assert!(
+        (ratio - 1.0).abs() < 0.05,
+        "40 vs 5 modes at 1e-4 s: {ratio}"
+    );
 }

@@ -39,8 +39,7 @@ pub mod summary;
 pub use classify::{Classification, ClassifierOptions, Guard, GuardStop, Response, classify};
 pub use command::{DutyCommand, actuator_for};
 pub use coupled::{
-    CoupledSimulation, MomentHold, RunDiagnostics, SimulationOptions, SimulationResult,
-    StopReason,
+    CoupledSimulation, MomentHold, RunDiagnostics, SimulationOptions, SimulationResult, StopReason,
 };
 pub use history::TimeHistory;
 pub use stepper::StructuralStepper;
@@ -102,13 +101,16 @@ pub enum SimulationError {
     #[error(
         "time step {dt_s} s is larger than {fraction} of the period of the response band's \
          highest frequency ({frequency_hz:.1} Hz) with the first-order hold of the pneumatic \
-         moment: allowed is Δt ≤ {limit_s:.3e} s"
+         moment: allowed is Δt ≤ {limit_s:.3e} s{zero_order}"
     )]
     FirstOrderTimeStepTooLarge {
         dt_s: f64,
         frequency_hz: f64,
         fraction: f64,
         limit_s: f64,
+        /// The zero-order hold's limit where Δt exceeds it too (the mode and its frequency),
+        /// else empty.
+        zero_order: String,
     },
     #[error(
         "numerical failure at t = {time_s} s: state entry {index} of {n_states} is {value} \
@@ -178,6 +180,12 @@ pub fn resolved_hold(
                     frequency_hz,
                     fraction: MAX_STEP_FRACTION_OF_PERIOD,
                     limit_s,
+                    zero_order: mode_limit.map_or_else(String::new, |(l, mode, f)| {
+                        format!(
+                            " (and the zero-order hold's, {MAX_STEP_FRACTION_OF_PERIOD} of the \
+                             period of mode {mode}, {f:.1} Hz, is Δt ≤ {l:.3e} s)"
+                        )
+                    }),
                 })
             }
             _ => Ok(hold),

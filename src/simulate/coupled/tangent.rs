@@ -705,9 +705,8 @@ impl CoupledSimulation {
             let (m_end, g1) = self.actuator.pressure_moment_gradient(gas, end_pr.0)?;
             m1 = m_end;
             for c in 0..m {
-                tg.dm[c] = g1[0] * tg.dgas_new[0][c]
-                    + g1[1] * tg.dgas_new[1][c]
-                    + g1[2] * tg.dend[0][c];
+                tg.dm[c] =
+                    g1[0] * tg.dgas_new[0][c] + g1[1] * tg.dgas_new[1][c] + g1[2] * tg.dend[0][c];
             }
             if friction {
                 let (cap_end, gce) = self.actuator.friction_capacity_gradient(gas, end_pr.0)?;
