@@ -509,6 +509,89 @@ mod tests {
     }
 
     #[test]
+    fn first_order_hold_steps_a_ramped_moment_exactly_at_any_step() {
+        // Reference: an independent classical RK4 (h = Δt/2000) of `x' = A x + b M(t)` under the
+        // ramp `M = 0.3 + 40 t` N·m, on a stiff 1-DOF oscillator (1.5 kHz, Δt = 1e-4 s and
+        // 1e-3 s: 0.15 and 1.5 periods per step); and `Γ₀ + Γ₁ = Γ`, the sensitivities the
+        // dot products of the output rows.
+        let ss = one_dof(1e-4, 0.02, 8.9e3, 0.8);
+        for dt in [1e-4, 1e-3] {
+            let zoh = StructuralStepper::new(&ss, dt).expect("discretizes");
+            let mut st = StructuralStepper::with_hold(&ss, dt, true).expect("discretizes");
+            let l = st.length(0.4 * dt).expect("a sub-step");
+            for l in [StepLength::Full, l] {
+                let [g0, g1] = st.input_columns01(l);
+                let gz = if l == StepLength::Full {
+                    zoh.input_column(l).to_vec()
+                } else {
+                    st.input_column(l).to_vec()
+                };
+                for i in 0..2 {
+                    assert!((g0[i] + g1[i] - gz[i]).abs() <= 1e-13 * gz[i].abs().max(1e-30));
+                }
+                let dot = |r: &[f64], g: &[f64]| r[0] * g[0] + r[1] * g[1];
+                let (pr, rr) = st.output_rows();
+                assert_eq!(st.pitch_per_moment01(l), [dot(pr, g0), dot(pr, g1)]);
+                assert_eq!(st.rate_per_moment01(l), [dot(rr, g0), dot(rr, g1)]);
+            }
+            let moment = |t: f64| 0.3 + 40.0 * t;
+            let (mut x, mut free, mut next) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+            let mut y = [0.0; 2];
+            let h = dt / 2000.0;
+            let (mut worst, mut scale, mut zoh_worst): (f64, f64, f64) = (0.0, 0.0, 0.0);
+            let mut xz = [0.0; 2];
+            for k in 0..20 {
+                let t0 = k as f64 * dt;
+                st.free(StepLength::Full, &x, &mut free);
+                st.add_inputs(
+                    StepLength::Full,
+                    &free,
+                    moment(t0),
+                    moment(t0 + dt),
+                    &mut next,
+                );
+                x = next;
+                for j in 0..2000 {
+                    let t = t0 + j as f64 * h;
+                    let f = |t: f64, y: &[f64; 2]| {
+                        let mut d = [0.0; 2];
+                        st.derivative(y, moment(t), &mut d);
+                        d
+                    };
+                    let k1 = f(t, &y);
+                    let k2 = f(
+                        t + h / 2.0,
+                        &[y[0] + h / 2.0 * k1[0], y[1] + h / 2.0 * k1[1]],
+                    );
+                    let k3 = f(
+                        t + h / 2.0,
+                        &[y[0] + h / 2.0 * k2[0], y[1] + h / 2.0 * k2[1]],
+                    );
+                    let k4 = f(t + h, &[y[0] + h * k3[0], y[1] + h * k3[1]]);
+                    for i in 0..2 {
+                        y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+                    }
+                }
+                worst = worst.max((x[0] - y[0]).abs());
+                zoh_worst = zoh_worst.max((xz[0] - y[0]).abs());
+                scale = scale.max(y[0].abs());
+            }
+            // The exponential's round-off is normwise: on the unscaled `[q, q']` (rows ω² ≈ 9e7
+            // apart) the displacement keeps ~1e-8 of its digits, as the zero-order hold's.
+            assert!(
+                worst < 2e-8 * scale,
+                "Δt = {dt}: error {worst:e} of {scale:e}"
+            );
+            // The zero-order hold of the step-mean moment (exact mean of the ramp) is not exact:
+            // its staircase rings the mode.
+            assert!(
+                zoh_worst > 1e-3 * scale || dt < 1e-3,
+                "Δt = {dt}: {zoh_worst:e}"
+            );
+        }
+    }
+
+    #[test]
     fn split_steps_compose_to_the_full_step_and_are_cached() {
         // Φ(τ₁)Φ(τ₂) = Φ(τ₁ + τ₂) (semigroup property of e^{At}); the sub-step pair of the same
         // length is computed once.
