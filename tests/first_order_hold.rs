@@ -232,16 +232,12 @@ fn the_hold_is_chosen_by_the_step_limit_and_the_limits_are_errors_naming_the_mod
     let foh = sim(1e-4, MomentHold::Auto).expect("set-up");
     assert!(foh.stepper().first_order());
     assert_eq!(foh.options().hold, MomentHold::FirstOrder);
-    let e = sim(1e-4, MomentHold::Zero)
-        .err()
-        .expect("beyond the mode limit");
+    let e = sim(1e-4, MomentHold::Zero).expect_err("beyond the mode limit");
     assert!(
         matches!(e, SimulationError::TimeStepTooLarge { mode: 40, .. }),
         "{e}"
     );
-    let e = sim(1e-3, MomentHold::Auto)
-        .err()
-        .expect("beyond the actuator's limit");
+    let e = sim(1e-3, MomentHold::Auto).expect_err("beyond the actuator's limit");
     assert!(
         matches!(e, SimulationError::FirstOrderTimeStepTooLarge { .. }),
         "{e}"

@@ -551,6 +551,10 @@ mod tests {
                     &mut next,
                 );
                 x = next;
+                zoh.free(StepLength::Full, &xz, &mut free);
+                let mean = 0.5 * (moment(t0) + moment(t0 + dt));
+                zoh.add_input(StepLength::Full, &free, mean, &mut next);
+                xz = next;
                 for j in 0..2000 {
                     let t = t0 + j as f64 * h;
                     let f = |t: f64, y: &[f64; 2]| {
