@@ -188,14 +188,26 @@ pub fn resolved_hold(
                     }),
                 })
             }
-            _ => Ok(hold),
+            Some(_) => Ok(hold),
+            // No actuator frequency (no pitch acceleration per moment, a degenerate actuator):
+            // nothing bounds the response band, so the mode limit stays.
+            None => match mode_limit {
+                Some((limit_s, mode, frequency_hz)) => Err(SimulationError::TimeStepTooLarge {
+                    dt_s,
+                    mode,
+                    frequency_hz,
+                    fraction: MAX_STEP_FRACTION_OF_PERIOD,
+                    limit_s,
+                }),
+                None => Ok(hold),
+            },
         },
         _ => Ok(hold),
     }
 }
 
-/// The largest Δt of the first-order hold, and the frequency that sets it (`None` when nothing
-/// limits it): [`MAX_STEP_FRACTION_OF_PERIOD`] of the period of the response band's highest
+/// The largest Δt of the first-order hold, and the frequency that sets it (`None` without an
+/// actuator frequency, where [`resolved_hold`] keeps the mode limit): [`MAX_STEP_FRACTION_OF_PERIOD`] of the period of the response band's highest
 /// frequency — the actuator's frequency [`actuator_frequency_hz`] or the highest mode up to
 /// [`RESPONSE_BAND_FACTOR`] times it, whichever is higher. The modes above the band follow the
 /// moment quasi-statically (their dynamic amplification at the actuator's frequency is below
