@@ -30,7 +30,7 @@ use faer::{Accum, Mat, MatMut, MatRef, Par};
 
 use crate::linalg::LinalgError;
 use crate::linalg::matvec::ColumnMajor;
-use crate::linalg::zoh::{Discrete, discretize};
+use crate::linalg::zoh::{Discrete, discretize, discretize_first_order};
 use crate::system::state_space::StateSpace;
 
 /// Sub-step pairs kept for reuse.
@@ -54,6 +54,8 @@ pub struct StructuralStepper {
     full: Transition,
     cache: Vec<Transition>,
     misses: usize,
+    /// Whether the transitions carry the first-order hold's `Γ₀, Γ₁` (see [`Self::first_order`]).
+    first_order: bool,
 }
 
 /// One `Φ(τ), Γ(τ)` pair in flat storage, with its output sensitivities.
@@ -68,6 +70,11 @@ struct Transition {
     /// `c_pitch·Γ` and `c_rate·Γ`.
     pitch_per_moment: f64,
     rate_per_moment: f64,
+    /// The first-order hold's `[Γ₀, Γ₁]` (the weights of the start and end moments; empty for
+    /// the zero-order hold) and their pitch and rate sensitivities `c·Γ₀, c·Γ₁`.
+    gamma01: [Vec<f64>; 2],
+    pitch_per_moment01: [f64; 2],
+    rate_per_moment01: [f64; 2],
 }
 
 impl Transition {
@@ -94,7 +101,36 @@ impl Transition {
             rate_per_moment: dot(rate_row, &gamma),
             phi,
             gamma,
+            gamma01: [Vec::new(), Vec::new()],
+            pitch_per_moment01: [0.0; 2],
+            rate_per_moment01: [0.0; 2],
         }
+    }
+
+    /// The first-order hold's transition: `Φ, Γ` and `Γ₀ = Γ − Γ₁`, `Γ₁` from one augmented
+    /// exponential ([`discretize_first_order`]).
+    fn first_order(
+        a: &Mat<f64>,
+        b: &Mat<f64>,
+        dt_s: f64,
+        pitch_row: &[f64],
+        rate_row: &[f64],
+    ) -> Result<Self, LinalgError> {
+        let f = discretize_first_order(a.as_ref(), b.as_ref(), dt_s)?;
+        let zoh = Discrete {
+            phi: f.phi,
+            gamma: f.gamma,
+            dt_s,
+        };
+        let mut tr = Self::new(&zoh, pitch_row, rate_row);
+        let n = zoh.phi.nrows();
+        let g1: Vec<f64> = (0..n).map(|i| f.gamma1[(i, 0)]).collect();
+        let g0: Vec<f64> = (0..n).map(|i| zoh.gamma[(i, 0)] - g1[i]).collect();
+        let dot = |row: &[f64], col: &[f64]| row.iter().zip(col).map(|(c, g)| c * g).sum();
+        tr.pitch_per_moment01 = [dot(pitch_row, &g0), dot(pitch_row, &g1)];
+        tr.rate_per_moment01 = [dot(rate_row, &g0), dot(rate_row, &g1)];
+        tr.gamma01 = [g0, g1];
+        Ok(tr)
     }
 }
 
@@ -111,12 +147,23 @@ pub enum StepLength {
 }
 
 impl StructuralStepper {
-    /// Discretize `ss` at the step `dt_s`.
+    /// Discretize `ss` at the step `dt_s` (zero-order hold).
     pub fn new(ss: &StateSpace, dt_s: f64) -> Result<Self, LinalgError> {
+        Self::with_hold(ss, dt_s, false)
+    }
+
+    /// Discretize `ss` at the step `dt_s`; with `first_order` every transition also carries
+    /// the first-order hold's `Γ₀, Γ₁` (its `Φ, Γ` then come from the larger augmented
+    /// exponential: equal to the zero-order hold's to round-off, not bit for bit).
+    pub fn with_hold(ss: &StateSpace, dt_s: f64, first_order: bool) -> Result<Self, LinalgError> {
         let n = ss.a.nrows();
         let pitch_row: Vec<f64> = (0..n).map(|j| ss.c[(0, j)]).collect();
         let rate_row: Vec<f64> = (0..n).map(|j| ss.c[(1, j)]).collect();
-        let full = Transition::new(&discretize(&ss.a, &ss.b, dt_s)?, &pitch_row, &rate_row);
+        let full = if first_order {
+            Transition::first_order(&ss.a, &ss.b, dt_s, &pitch_row, &rate_row)?
+        } else {
+            Transition::new(&discretize(&ss.a, &ss.b, dt_s)?, &pitch_row, &rate_row)
+        };
         Ok(Self {
             a: ss.a.clone(),
             b: ss.b.clone(),
@@ -125,7 +172,14 @@ impl StructuralStepper {
             full,
             cache: Vec::with_capacity(CACHE_CAPACITY),
             misses: 0,
+            first_order,
         })
+    }
+
+    /// Whether the transitions carry the first-order hold (the moment linear over a step
+    /// between its start and end values): [`Self::add_inputs`] and the `…01` sensitivities.
+    pub fn first_order(&self) -> bool {
+        self.first_order
     }
 
     pub fn n_states(&self) -> usize {
@@ -161,11 +215,15 @@ impl StructuralStepper {
         {
             return Ok(StepLength::Cached(i));
         }
-        let d = Transition::new(
-            &discretize(&self.a, &self.b, tau_s)?,
-            &self.pitch_row,
-            &self.rate_row,
-        );
+        let d = if self.first_order {
+            Transition::first_order(&self.a, &self.b, tau_s, &self.pitch_row, &self.rate_row)?
+        } else {
+            Transition::new(
+                &discretize(&self.a, &self.b, tau_s)?,
+                &self.pitch_row,
+                &self.rate_row,
+            )
+        };
         self.misses += 1;
         if self.cache.len() == CACHE_CAPACITY {
             self.cache.remove(0);
@@ -278,6 +336,50 @@ impl StructuralStepper {
             };
         }
         sized!(2 4 6 8 10 12 14 16 18 20)
+    }
+
+    /// The first-order hold's `Γ₀` and `Γ₁` columns of a transition (empty for the zero-order
+    /// hold).
+    pub fn input_columns01(&self, l: StepLength) -> [&[f64]; 2] {
+        let g = &self.transition(l).gamma01;
+        [&g[0], &g[1]]
+    }
+
+    /// `x_next = free + Γ₀ u₀ + Γ₁ u₁` (the first-order hold: `u₀`, `u₁` the moments at the
+    /// step's start and end, N·m), and whether every entry of `x_next` is finite. Only for a
+    /// stepper [`Self::first_order`].
+    #[inline(always)]
+    pub fn add_inputs(
+        &self,
+        l: StepLength,
+        free: &[f64],
+        u0_nm: f64,
+        u1_nm: f64,
+        x_next: &mut [f64],
+    ) -> bool {
+        let [g0, g1] = &self.transition(l).gamma01;
+        let mut zero = [0.0; 4];
+        for (i, ((o, &fi), (&a, &b))) in x_next
+            .iter_mut()
+            .zip(free)
+            .zip(g0.iter().zip(g1))
+            .enumerate()
+        {
+            *o = fi + a * u0_nm + b * u1_nm;
+            zero[i % 4] += *o * 0.0;
+        }
+        (zero[0] + zero[1]) + (zero[2] + zero[3]) == 0.0
+    }
+
+    /// `(c_pitch·Γ₀, c_pitch·Γ₁)`: the end-of-step pitch per unit start and end moment of the
+    /// first-order hold.
+    pub fn pitch_per_moment01(&self, l: StepLength) -> [f64; 2] {
+        self.transition(l).pitch_per_moment01
+    }
+
+    /// `(c_rate·Γ₀, c_rate·Γ₁)`: the end-of-step pitch rate per unit start and end moment.
+    pub fn rate_per_moment01(&self, l: StepLength) -> [f64; 2] {
+        self.transition(l).rate_per_moment01
     }
 
     /// `∂θ'_end/∂M = c_rate·Γ`, the end-of-step pitch-rate sensitivity to the held moment.
@@ -404,6 +506,93 @@ mod tests {
             worst = worst.max((st.pitch_of(&x) - r * q).abs());
         }
         assert!(worst < 1e-12 * r * qs * 1e3, "max error {worst}");
+    }
+
+    #[test]
+    fn first_order_hold_steps_a_ramped_moment_exactly_at_any_step() {
+        // Reference: an independent classical RK4 (h = Δt/2000) of `x' = A x + b M(t)` under the
+        // ramp `M = 0.3 + 40 t` N·m, on a stiff 1-DOF oscillator (1.5 kHz, Δt = 1e-4 s and
+        // 1e-3 s: 0.15 and 1.5 periods per step); and `Γ₀ + Γ₁ = Γ`, the sensitivities the
+        // dot products of the output rows.
+        let ss = one_dof(1e-4, 0.02, 8.9e3, 0.8);
+        for dt in [1e-4, 1e-3] {
+            let zoh = StructuralStepper::new(&ss, dt).expect("discretizes");
+            let mut st = StructuralStepper::with_hold(&ss, dt, true).expect("discretizes");
+            let l = st.length(0.4 * dt).expect("a sub-step");
+            for l in [StepLength::Full, l] {
+                let [g0, g1] = st.input_columns01(l);
+                let gz = if l == StepLength::Full {
+                    zoh.input_column(l).to_vec()
+                } else {
+                    st.input_column(l).to_vec()
+                };
+                for i in 0..2 {
+                    assert!((g0[i] + g1[i] - gz[i]).abs() <= 1e-13 * gz[i].abs().max(1e-30));
+                }
+                let dot = |r: &[f64], g: &[f64]| r[0] * g[0] + r[1] * g[1];
+                let (pr, rr) = st.output_rows();
+                assert_eq!(st.pitch_per_moment01(l), [dot(pr, g0), dot(pr, g1)]);
+                assert_eq!(st.rate_per_moment01(l), [dot(rr, g0), dot(rr, g1)]);
+            }
+            let moment = |t: f64| 0.3 + 40.0 * t;
+            let (mut x, mut free, mut next) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+            let mut y = [0.0; 2];
+            let h = dt / 2000.0;
+            let (mut worst, mut scale, mut zoh_worst): (f64, f64, f64) = (0.0, 0.0, 0.0);
+            let mut xz = [0.0; 2];
+            for k in 0..20 {
+                let t0 = k as f64 * dt;
+                st.free(StepLength::Full, &x, &mut free);
+                st.add_inputs(
+                    StepLength::Full,
+                    &free,
+                    moment(t0),
+                    moment(t0 + dt),
+                    &mut next,
+                );
+                x = next;
+                zoh.free(StepLength::Full, &xz, &mut free);
+                let mean = 0.5 * (moment(t0) + moment(t0 + dt));
+                zoh.add_input(StepLength::Full, &free, mean, &mut next);
+                xz = next;
+                for j in 0..2000 {
+                    let t = t0 + j as f64 * h;
+                    let f = |t: f64, y: &[f64; 2]| {
+                        let mut d = [0.0; 2];
+                        st.derivative(y, moment(t), &mut d);
+                        d
+                    };
+                    let k1 = f(t, &y);
+                    let k2 = f(
+                        t + h / 2.0,
+                        &[y[0] + h / 2.0 * k1[0], y[1] + h / 2.0 * k1[1]],
+                    );
+                    let k3 = f(
+                        t + h / 2.0,
+                        &[y[0] + h / 2.0 * k2[0], y[1] + h / 2.0 * k2[1]],
+                    );
+                    let k4 = f(t + h, &[y[0] + h * k3[0], y[1] + h * k3[1]]);
+                    for i in 0..2 {
+                        y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+                    }
+                }
+                worst = worst.max((x[0] - y[0]).abs());
+                zoh_worst = zoh_worst.max((xz[0] - y[0]).abs());
+                scale = scale.max(y[0].abs());
+            }
+            // The exponential's round-off is normwise: on the unscaled `[q, q']` (rows ω² ≈ 9e7
+            // apart) the displacement keeps ~1e-8 of its digits, as the zero-order hold's.
+            assert!(
+                worst < 2e-8 * scale,
+                "Δt = {dt}: error {worst:e} of {scale:e}"
+            );
+            // The zero-order hold of the step-mean moment (exact mean of the ramp) is not exact:
+            // its staircase rings the mode.
+            assert!(
+                zoh_worst > 1e-3 * scale || dt < 1e-3,
+                "Δt = {dt}: {zoh_worst:e}"
+            );
+        }
     }
 
     #[test]
