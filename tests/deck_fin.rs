@@ -265,10 +265,10 @@ fn decks_we_cannot_represent_are_refused_naming_the_deck_the_card_and_what_is_al
     );
     let cases: &[(&str, String, &str, &[&str])] = &[
         (
-            "ctria3",
-            PLATE.replace("ENDDATA", "CTRIA3,2,1,2,3,4\nENDDATA"),
+            "ctria3_collinear",
+            PLATE.replace("ENDDATA", "GRID,5,,0.05,0.,0.\nCTRIA3,2,1,1,5,2\nENDDATA"),
             "",
-            &["plate.bdf", "CTRIA3 2", "allowed: CQUAD4"],
+            &["plate.bdf", "CTRIA3 2", "no area", "allowed: a triangle"],
         ),
         (
             "out_of_plane",

@@ -9,6 +9,8 @@
 //! * `CQUAD4` → one MITC4 plate (the TOML fin's element), counter-clockwise from +Z (a
 //!   clockwise quad is renumbered, which is the same element); no offset (ZOFFS), the
 //!   property's thickness (corner thicknesses blank or equal to it).
+//! * `CTRIA3` → one MITC3 plate ([`crate::structure::deck::mitc3`], the triangle of the MITC4's
+//!   family), counter-clockwise from +Z as the quads, with the same conditions.
 //! * `PSHELL` with T, bending MID2 and transverse-shear MID3 of the same E and ν (our MITC4's
 //!   G = E / (2 (1 + ν)), shear factor 5/6: TS/T blank or within 1e-6 of 5/6), 12I/T³ = 1, no
 //!   MID4 or NSM; mass density from MID1.
@@ -18,8 +20,7 @@
 //!   out, noted); `RBE2` (its bending components); `SPC1` and `SPC` of one set (zero enforced
 //!   value; `structure.nastran.spc_set` chooses when the deck has several).
 //!
-//! The deck is SI (`PARAM,WTMASS` 1 or absent). Refused with an error: `CTRIA3` (no triangular
-//! element here), `CBAR` / `CBEAM`, a grid out of the plane, a displacement system other than basic, a scalar point. Every card outside the
+//! The deck is SI (`PARAM,WTMASS` 1 or absent). Refused with an error: `CBAR` / `CBEAM`, a grid out of the plane, a displacement system other than basic, a scalar point. Every card outside the
 //! structural subset (EIGRL, PARAM, …) and every grid no element, mass, spring or rigid element
 //! uses is named in one warning.
 
@@ -76,22 +77,15 @@ pub fn shell_fin(
             b.id
         ));
     }
-    if let Some(s) = deck.shells.values().find(|s| s.kind == ShellKind::Ctria3) {
-        return Err(format!(
-            "{}: CTRIA3 {}: triangular plates are not read (our plate element is the MITC4 quad; allowed: CQUAD4)",
-            place(s.at),
-            s.id
-        ));
-    }
     if deck.shells.is_empty() {
         return Err(format!(
-            "{}: the deck has no CQUAD4: a [structure.nastran] fin is a plate (allowed: a deck of CQUAD4 plates)",
+            "{}: the deck has no CQUAD4 or CTRIA3: a [structure.nastran] fin is a plate (allowed: a deck of CQUAD4 and CTRIA3 plates)",
             path.display()
         ));
     }
     if deck.shells.len() > crate::limits::MAX_MESH_ELEMENTS {
         return Err(format!(
-            "{}: {} CQUAD4 exceed the limit of {} plate elements because {}",
+            "{}: {} CQUAD4 and CTRIA3 exceed the limit of {} plate elements because {}",
             path.display(),
             deck.shells.len(),
             crate::limits::MAX_MESH_ELEMENTS,
@@ -165,8 +159,15 @@ pub fn shell_fin(
     let mut quads = Vec::with_capacity(deck.shells.len());
     let mut quad_ids = Vec::with_capacity(deck.shells.len());
     let mut sections = Vec::with_capacity(deck.shells.len());
+    let mut trias = Vec::new();
+    let mut tria_ids = Vec::new();
+    let mut tria_sections = Vec::new();
     for s in deck.shells.values() {
-        let fail = |m: String| format!("{}: CQUAD4 {}: {m}", place(s.at), s.id);
+        let card = match s.kind {
+            ShellKind::Cquad4 => "CQUAD4",
+            ShellKind::Ctria3 => "CTRIA3",
+        };
+        let fail = |m: String| format!("{}: {card} {}: {m}", place(s.at), s.id);
         if s.zoffs != 0.0 {
             return Err(fail(format!(
                 "ZOFFS = {} offsets the plate from its grids, which couples membrane and bending (allowed: ZOFFS blank or 0)",
@@ -185,29 +186,53 @@ pub fn shell_fin(
                 && (t - want).abs() > 1e-12 * want
             {
                 return Err(fail(format!(
-                    "corner thickness T{} = {t} differs from the PSHELL {} thickness: our plate has a constant thickness per element (allowed: T1-T4 blank or equal to it)",
+                    "corner thickness T{} = {t} differs from the PSHELL {} thickness: our plate has a constant thickness per element (allowed: T1-T{} blank or equal to it)",
                     k + 1,
-                    p.id
+                    p.id,
+                    s.grids.len()
                 )));
             }
         }
-        let mut g = [s.grids[0], s.grids[1], s.grids[2], s.grids[3]];
-        let p4 = g.map(xy);
-        let area = 0.5
-            * ((p4[2][0] - p4[0][0]) * (p4[3][1] - p4[1][1])
-                - (p4[3][0] - p4[1][0]) * (p4[2][1] - p4[0][1]));
-        if area.is_nan() || area.abs() <= 1e-12 * extent * extent {
-            return Err(fail(format!(
-                "its grids {g:?} enclose no area in the X-Y plane (allowed: a convex quad)"
-            )));
+        match s.kind {
+            ShellKind::Cquad4 => {
+                let mut g = [s.grids[0], s.grids[1], s.grids[2], s.grids[3]];
+                let p4 = g.map(xy);
+                let area = 0.5
+                    * ((p4[2][0] - p4[0][0]) * (p4[3][1] - p4[1][1])
+                        - (p4[3][0] - p4[1][0]) * (p4[2][1] - p4[0][1]));
+                if area.is_nan() || area.abs() <= 1e-12 * extent * extent {
+                    return Err(fail(format!(
+                        "its grids {g:?} enclose no area in the X-Y plane (allowed: a convex quad)"
+                    )));
+                }
+                if area < 0.0 {
+                    // Clockwise seen from +Z: the same quad counter-clockwise.
+                    g = [g[0], g[3], g[2], g[1]];
+                }
+                quads.push(g.map(|id| index[&id]));
+                quad_ids.push(s.id);
+                sections.push(section);
+            }
+            ShellKind::Ctria3 => {
+                let mut g = [s.grids[0], s.grids[1], s.grids[2]];
+                let p3 = g.map(xy);
+                let area = 0.5
+                    * ((p3[1][0] - p3[0][0]) * (p3[2][1] - p3[0][1])
+                        - (p3[2][0] - p3[0][0]) * (p3[1][1] - p3[0][1]));
+                if area.is_nan() || area.abs() <= 1e-12 * extent * extent {
+                    return Err(fail(format!(
+                        "its grids {g:?} enclose no area in the X-Y plane (allowed: a triangle of three distinct, non-collinear grids)"
+                    )));
+                }
+                if area < 0.0 {
+                    // Clockwise seen from +Z: the same triangle counter-clockwise.
+                    g = [g[0], g[2], g[1]];
+                }
+                trias.push(g.map(|id| index[&id]));
+                tria_ids.push(s.id);
+                tria_sections.push(section);
+            }
         }
-        if area < 0.0 {
-            // Clockwise seen from +Z: the same quad counter-clockwise.
-            g = [g[0], g[3], g[2], g[1]];
-        }
-        quads.push(g.map(|id| index[&id]));
-        quad_ids.push(s.id);
-        sections.push(section);
     }
     // Masses.
     let mut masses = Vec::new();
@@ -388,7 +413,7 @@ pub fn shell_fin(
     let unused = deck.grids.len() - used.len();
     if unused > 0 {
         notes.push(format!(
-            "{unused} GRID(s) on no CQUAD4, CONM2, CELAS2 or RBE2 left out"
+            "{unused} GRID(s) on no CQUAD4, CTRIA3, CONM2, CELAS2 or RBE2 left out"
         ));
     }
     // The aerodynamic planform on the plates.
@@ -440,6 +465,9 @@ pub fn shell_fin(
             quads,
             quad_ids,
             sections,
+            trias,
+            tria_ids,
+            tria_sections,
             masses,
             springs,
             fixed: fixed.into_iter().collect(),

@@ -40,6 +40,9 @@ use crate::structure::modal::ModalModel;
 use crate::structure::modes::{modal_model, ordinal};
 use crate::structure::spline::{SplineError, SplineModeShapes};
 
+pub mod mitc3;
+use mitc3::mitc3_matrices;
+
 /// A DOF of a grid: 0 `w`, 1 `βx`, 2 `βy`.
 pub type Dof = usize;
 
@@ -90,7 +93,13 @@ pub struct ShellFin {
     /// Quads by grid index, counter-clockwise.
     pub quads: Vec<[usize; 4]>,
     pub quad_ids: Vec<u32>,
+    /// Each quad's section.
     pub sections: Vec<PlateSection>,
+    /// Triangles (MITC3) by grid index, counter-clockwise.
+    pub trias: Vec<[usize; 3]>,
+    pub tria_ids: Vec<u32>,
+    /// Each triangle's section.
+    pub tria_sections: Vec<PlateSection>,
     pub masses: Vec<PointMass>,
     pub springs: Vec<Spring>,
     /// Fixed (grid, DOF).
@@ -145,7 +154,7 @@ enum State {
 }
 
 impl ShellFin {
-    /// Assembled `(K, M)` over all grids' `(w, βx, βy)`: the MITC4 plates, then the point
+    /// Assembled `(K, M)` over all grids' `(w, βx, βy)`: the MITC4 quads, the MITC3 triangles, then the point
     /// masses and springs.
     pub fn assemble(&self) -> Result<(Mat<f64>, Mat<f64>), StructureError> {
         let n = PLATE_DOFS_PER_NODE * self.grids.len();
@@ -154,6 +163,21 @@ impl ShellFin {
         for (e, (nodes, section)) in self.quads.iter().zip(&self.sections).enumerate() {
             let xy = nodes.map(|g| self.grids[g]);
             let em = mitc4_matrices(&xy, section, e)?;
+            for (p, &np) in nodes.iter().enumerate() {
+                for (q, &nq) in nodes.iter().enumerate() {
+                    for a in 0..3 {
+                        for b in 0..3 {
+                            let (gi, gj) = (3 * np + a, 3 * nq + b);
+                            k[(gi, gj)] += em.stiffness[3 * p + a][3 * q + b];
+                            m[(gi, gj)] += em.mass[3 * p + a][3 * q + b];
+                        }
+                    }
+                }
+            }
+        }
+        for (e, (nodes, section)) in self.trias.iter().zip(&self.tria_sections).enumerate() {
+            let xy = nodes.map(|g| self.grids[g]);
+            let em = mitc3_matrices(&xy, section, self.quads.len() + e)?;
             for (p, &np) in nodes.iter().enumerate() {
                 for (q, &nq) in nodes.iter().enumerate() {
                     for a in 0..3 {
@@ -214,7 +238,19 @@ impl ShellFin {
                 s.density_kg_m3 * s.thickness_m * area
             })
             .sum();
-        plates + self.masses.iter().map(|m| m.mass_kg).sum::<f64>()
+        let trias: f64 = self
+            .trias
+            .iter()
+            .zip(&self.tria_sections)
+            .map(|(t, s)| {
+                let xy = t.map(|g| self.grids[g]);
+                let area = 0.5
+                    * ((xy[1][0] - xy[0][0]) * (xy[2][1] - xy[0][1])
+                        - (xy[2][0] - xy[0][0]) * (xy[1][1] - xy[0][1]));
+                s.density_kg_m3 * s.thickness_m * area
+            })
+            .sum();
+        plates + trias + self.masses.iter().map(|m| m.mass_kg).sum::<f64>()
     }
 
     /// Solve the lowest `n_modes` modes and carry them to the panels.
@@ -522,6 +558,9 @@ mod tests {
             quads: mesh.elements.clone(),
             quad_ids: (1..=mesh.elements.len() as u32).collect(),
             sections,
+            trias: Vec::new(),
+            tria_ids: Vec::new(),
+            tria_sections: Vec::new(),
             masses: Vec::new(),
             springs: Vec::new(),
             fixed: vec![(n, 0), (n, 2)],
@@ -583,6 +622,9 @@ mod tests {
             quads: Vec::new(),
             quad_ids: Vec::new(),
             sections: Vec::new(),
+            trias: Vec::new(),
+            tria_ids: Vec::new(),
+            tria_sections: Vec::new(),
             masses,
             springs,
             fixed: Vec::new(),
@@ -702,6 +744,180 @@ mod tests {
         assert!(rel[0].0 < 1e-12 && rel[0].1 < 1e-10, "{rel:?}");
         for (j, &(dw, ds)) in rel.iter().enumerate() {
             assert!(dw < 5e-2 && ds < 3e-2, "mode {}: {dw:e} {ds:e}", j + 1);
+        }
+    }
+
+    /// The shell with every quad split into two MITC3 triangles (along the diagonal 0-2, or
+    /// alternately 0-2 and 1-3 when `alternate`), the same grids, sections and constraints.
+    fn triangulated(shell: &ShellFin, alternate: bool) -> ShellFin {
+        let mut t = shell.clone();
+        t.trias.clear();
+        t.tria_sections.clear();
+        for (e, (q, s)) in shell.quads.iter().zip(&shell.sections).enumerate() {
+            let pair = if alternate && e % 2 == 1 {
+                [[q[0], q[1], q[3]], [q[1], q[2], q[3]]]
+            } else {
+                [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]
+            };
+            t.trias.extend(pair);
+            t.tria_sections.extend([*s, *s]);
+        }
+        t.tria_ids = (1..=t.trias.len() as u32).collect();
+        t.quads.clear();
+        t.quad_ids.clear();
+        t.sections.clear();
+        t
+    }
+
+    /// Leissa's simply supported square plate (a = 1 m, h/a = 0.01, ν = 0.3) on n × n quads,
+    /// w fixed on the four edges.
+    fn ssss_square(n: usize, n_modes: usize) -> ShellFin {
+        let section = PlateSection {
+            young_pa: 200e9,
+            poisson_ratio: 0.3,
+            density_kg_m3: 7800.0,
+            thickness_m: 0.01,
+        };
+        let h = 1.0 / n as f64;
+        let id = |i: usize, j: usize| i * (n + 1) + j;
+        let mut grids = Vec::new();
+        let mut fixed = Vec::new();
+        for i in 0..=n {
+            for j in 0..=n {
+                grids.push([j as f64 * h, i as f64 * h]);
+                if i == 0 || j == 0 || i == n || j == n {
+                    fixed.push((id(i, j), 0));
+                }
+            }
+        }
+        let quads: Vec<[usize; 4]> = (0..n)
+            .flat_map(|i| {
+                (0..n).map(move |j| [id(i, j), id(i, j + 1), id(i + 1, j + 1), id(i + 1, j)])
+            })
+            .collect();
+        let n_grids = grids.len();
+        ShellFin {
+            grid_ids: (1..=n_grids as u32).collect(),
+            quad_ids: (1..=quads.len() as u32).collect(),
+            sections: vec![section; quads.len()],
+            quads,
+            trias: Vec::new(),
+            tria_ids: Vec::new(),
+            tria_sections: Vec::new(),
+            masses: Vec::new(),
+            springs: Vec::new(),
+            fixed,
+            links: Vec::new(),
+            hinge: None,
+            pitch_spring_nm_per_rad: 0.0,
+            pitch_inertia_kg_m2: 0.0,
+            spline_grids: (0..n_grids).collect(),
+            planform_origin_m: [0.0, 0.0],
+            n_modes,
+            damping_ratio: 0.0,
+            grids,
+        }
+    }
+
+    /// Leissa's λ = ω a² √(ρ h / D) of a deck plate's modes.
+    fn ssss_lambdas(shell: &ShellFin) -> Vec<f64> {
+        let s = shell
+            .sections
+            .first()
+            .or(shell.tria_sections.first())
+            .unwrap();
+        let scale = (s.density_kg_m3 * s.thickness_m / s.flexural_rigidity_nm()).sqrt();
+        shell
+            .build()
+            .unwrap()
+            .modal
+            .modes
+            .iter()
+            .map(|m| 2.0 * std::f64::consts::PI * m.frequency_hz * scale)
+            .collect()
+    }
+
+    /// CTRIA3 as the stabilized MITC3 against the closed form: the simply supported square
+    /// plate's λ = π² (m² + n²) (Leissa 1969, Eq 4.25, exact for Kirchhoff; at h/a = 0.01
+    /// Mindlin's correction, ~1e-3, is below the mesh error), on n × n squares each split into
+    /// two triangles (one diagonal, and alternating diagonals): the error of every one of the
+    /// four modes falls with each halving, by at least 2.5 × from 8 to 16 (about second
+    /// order), and at 16 × 16 is within 3 % (λ1 within 1 %; the quads of the same grids, printed
+    /// beside, 0.3 % and 1.5 %). Measured (one diagonal): 16 × 16 errors 0.3, 1.3, 2.0, 2.7 %.
+    #[test]
+    fn triangle_plates_converge_to_leissas_simply_supported_square() {
+        let exact = [2.0, 5.0, 5.0, 8.0].map(|c| c * std::f64::consts::PI.powi(2));
+        for alternate in [false, true] {
+            let mut errors = Vec::new();
+            for n in [4, 8, 16] {
+                let quad = ssss_square(n, 4);
+                let tri = ssss_lambdas(&triangulated(&quad, alternate));
+                let q = ssss_lambdas(&quad);
+                let e: Vec<f64> = tri
+                    .iter()
+                    .zip(&exact)
+                    .map(|(g, x)| ((g - x) / x).abs())
+                    .collect();
+                eprintln!(
+                    "SSSS {n}x{n} triangles (alternate {alternate}): λ {tri:.4?}, errors {e:.4?}; quads λ {q:.4?}"
+                );
+                errors.push(e);
+            }
+            for (m, &e16) in errors[2].iter().enumerate() {
+                let (e4, e8) = (errors[0][m], errors[1][m]);
+                assert!(e8 < e4 && e16 < e8, "mode {}: {e4} {e8} {e16}", m + 1);
+                assert!(e8 / e16 > 2.5, "mode {}: ratio {}", m + 1, e8 / e16);
+                assert!(e16 < 0.03, "mode {}: {e16}", m + 1);
+            }
+            assert!(errors[2][0] < 0.01, "{:?}", errors[2]);
+        }
+    }
+
+    /// The clamped fin (12 × 8, hinged, free pitch) with each quad split into two triangles
+    /// against the TOML fin of quads: the rigid pitch is exact (the spline and the element
+    /// reproduce a rigid rotation) and the elastic modes agree to the mesh's discretization,
+    /// which halves with the mesh: the 24 × 16 triangle fin is closer to the 24 × 16 quad fin
+    /// than the 12 × 8 one is to the 12 × 8 quads, and both approach each other (the
+    /// difference falls by at least 2.5 × per halving; measured values printed). Names and
+    /// kinds are the same.
+    #[test]
+    fn a_triangulated_fin_converges_to_the_quad_fin() {
+        let mut diffs = Vec::new();
+        for (n_span, n_chord) in [(12, 8), (24, 16)] {
+            let mut f = toml_fin(0.0, 0.0);
+            f.n_span = n_span;
+            f.n_chord = n_chord;
+            let quad = f.build().unwrap();
+            let tri = triangulated(&as_shell(&f), false).build().unwrap();
+            assert!((tri.mass_kg - quad.mass_kg).abs() < 1e-12 * quad.mass_kg);
+            let mut d = Vec::new();
+            for (a, b) in quad.modal.modes.iter().zip(&tri.modal.modes) {
+                assert_eq!(a.description, b.description);
+                assert_eq!(a.kind, b.kind);
+                if a.frequency_hz == 0.0 {
+                    assert_eq!(b.frequency_hz, 0.0);
+                    continue;
+                }
+                d.push((b.frequency_hz - a.frequency_hz) / a.frequency_hz);
+            }
+            eprintln!(
+                "fin {n_span}x{n_chord}: quads {:.3?} Hz, triangles {:.3?} Hz, relative {d:.5?}",
+                quad.modal
+                    .modes
+                    .iter()
+                    .map(|m| m.frequency_hz)
+                    .collect::<Vec<_>>(),
+                tri.modal
+                    .modes
+                    .iter()
+                    .map(|m| m.frequency_hz)
+                    .collect::<Vec<_>>()
+            );
+            diffs.push(d);
+        }
+        for (m, (c, f)) in diffs[0].iter().zip(&diffs[1]).enumerate() {
+            assert!(c.abs() < 0.05, "mode {}: {c}", m + 2);
+            assert!(c.abs() / f.abs() > 2.5, "mode {}: {c} then {f}", m + 2);
         }
     }
 }
