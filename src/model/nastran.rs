@@ -40,6 +40,8 @@ pub const MAX_DECK_GRIDS: usize = 1200;
 #[derive(Debug, Clone)]
 pub struct DeckFinKeys {
     pub hinge_grid: Option<u32>,
+    /// The second grid of a hinge line (`hinge_grids = [hinge_grid, this]`).
+    pub hinge_line_grid: Option<u32>,
     pub spc_set: Option<u32>,
     pub modes: usize,
     pub damping_ratio: f64,
@@ -117,6 +119,14 @@ pub fn shell_fin(
         }
         used.insert(h);
     }
+    if let Some(b) = keys.hinge_line_grid
+        && !deck.grids.contains_key(&b)
+    {
+        return Err(format!(
+            "structure.nastran.hinge_grids: grid {b} is not a GRID of {} (allowed: [A, B], two grids of the deck on the hinge line, A the grid whose rotation about the line is the pitch)",
+            path.display()
+        ));
+    }
     if used.len() > MAX_DECK_GRIDS {
         return Err(format!(
             "{}: {} grids exceed the limit of {MAX_DECK_GRIDS} because {}",
@@ -155,6 +165,11 @@ pub fn shell_fin(
         ));
     }
     let xy = |g: u32| [grid(g).basic[0], grid(g).basic[1]];
+    // The hinge line, outboard.
+    let hinge_axis = match (keys.hinge_grid, keys.hinge_line_grid) {
+        (Some(a), Some(b)) => Some(hinge_line(path, deck, a, b, z0, tol)?),
+        _ => None,
+    };
     // Materials and sections.
     let mut quads = Vec::with_capacity(deck.shells.len());
     let mut quad_ids = Vec::with_capacity(deck.shells.len());
@@ -473,6 +488,7 @@ pub fn shell_fin(
             fixed: fixed.into_iter().collect(),
             links,
             hinge: keys.hinge_grid.map(|h| index[&h]),
+            hinge_axis,
             pitch_spring_nm_per_rad: keys.pitch_stiffness_nm_per_rad,
             pitch_inertia_kg_m2: keys.pitch_inertia_kg_m2,
             spline_grids,
@@ -482,6 +498,45 @@ pub fn shell_fin(
         },
         warning,
     ))
+}
+
+/// The unit direction, outboard (`e_y > 0`), of the hinge line from grid `a` to grid `b`:
+/// both in the plate's plane, apart, within 75° of basic Y (the pitch is about a spanwise axis;
+/// the aerodynamic planform's x is streamwise).
+fn hinge_line(
+    path: &Path,
+    deck: &BulkDeck,
+    a: u32,
+    b: u32,
+    z0: f64,
+    tol: f64,
+) -> Result<[f64; 2], String> {
+    let key = "structure.nastran.hinge_grids";
+    let (pa, pb) = (deck.grids[&a].basic, deck.grids[&b].basic);
+    if (pb[2] - z0).abs() > tol {
+        return Err(format!(
+            "{key} = [{a}, {b}]: grid {b} of {} is at basic Z = {} off the plate's plane Z = {z0} (allowed: a hinge line in the plate's plane)",
+            path.display(),
+            pb[2]
+        ));
+    }
+    let (dx, dy) = (pb[0] - pa[0], pb[1] - pa[1]);
+    let length = dx.hypot(dy);
+    if length.is_nan() || length <= 1e3 * tol {
+        return Err(format!(
+            "{key} = [{a}, {b}]: the grids of {} are {length} m apart: they do not define a line (allowed: two distinct grids on the hinge line)",
+            path.display()
+        ));
+    }
+    let angle = dx.abs().atan2(dy.abs()).to_degrees();
+    if angle > 75.0 {
+        return Err(format!(
+            "{key} = [{a}, {b}]: the hinge line of {} is {angle:.1}° from basic Y (spanwise) (allowed: within 75°: the fin pitches about a spanwise axis, x streamwise)",
+            path.display()
+        ));
+    }
+    let s = if dy > 0.0 { 1.0 } else { -1.0 };
+    Ok([s * dx / length, s * dy / length])
 }
 
 /// The plate section of a PSHELL (see the module doc for what is allowed).

@@ -47,6 +47,9 @@ pub struct RawNastranFin {
     /// The grid whose R2 is the fin's pitch θ (the root's RBE2 independent grid); absent: no
     /// hinge, the fin held as the deck holds it.
     pub hinge_grid: Option<i64>,
+    /// A hinge line by two grids `[A, B]` (instead of `hinge_grid`): A's rotation about the line
+    /// through A and B is the pitch, the rotation across it held by the hinge.
+    pub hinge_grids: Option<Vec<i64>>,
     /// The SPC set to apply (needed when the deck has several).
     pub spc_set: Option<i64>,
     pub modes: usize,

@@ -378,7 +378,37 @@ impl Checker {
                 )),
             }
         };
-        let hinge_grid = id("hinge_grid", n.hinge_grid)?;
+        let (hinge_grid, hinge_line_grid) = match (n.hinge_grid, n.hinge_grids.as_deref()) {
+            (Some(_), Some(_)) => {
+                return Err(ModelError::Inconsistent {
+                    file: self.file.clone(),
+                    message: format!(
+                        "{} and {} are both given: give one (hinge_grid: the grid whose R2 is the pitch, about basic Y; hinge_grids = [A, B]: a hinge line through two grids, A's rotation about it the pitch)",
+                        k("hinge_grid"),
+                        k("hinge_grids")
+                    ),
+                });
+            }
+            (h, None) => (id("hinge_grid", h)?, None),
+            (None, Some(&[a, b])) => {
+                let (a, b) = (id("hinge_grids", Some(a))?, id("hinge_grids", Some(b))?);
+                if a == b {
+                    return Err(self.out_of_range(
+                        &k("hinge_grids"),
+                        format!("[{}, {}]", a.unwrap_or(0), b.unwrap_or(0)),
+                        "two different grids [A, B] on the hinge line",
+                    ));
+                }
+                (a, b)
+            }
+            (None, Some(other)) => {
+                return Err(self.out_of_range(
+                    &k("hinge_grids"),
+                    format!("{other:?}"),
+                    "two grid ids [A, B] on the hinge line, A the grid whose rotation about the line is the pitch",
+                ));
+            }
+        };
         let spc_set = id("spc_set", n.spc_set)?;
         let modes = self.count(&k("modes"), n.modes, (1, MAX_MODES), MODES_REASON)?;
         let damping_ratio = self.within(&k("damping_ratio"), n.damping_ratio, 0.0, 0.5)?;
@@ -401,7 +431,7 @@ impl Checker {
                     return Err(self.out_of_range(
                         &k(key),
                         v,
-                        "0 without structure.nastran.hinge_grid (the spring and inertia act on the hinge grid's pitch): give hinge_grid",
+                        "0 without structure.nastran.hinge_grid or hinge_grids (the spring and inertia act on the hinge grid's pitch): give hinge_grid or hinge_grids",
                     ));
                 }
             }
@@ -433,6 +463,7 @@ impl Checker {
         let bulk = crate::nastran::bulk::read_bulk(&path).map_err(|e| deck_error(e.to_string()))?;
         let keys = super::nastran::DeckFinKeys {
             hinge_grid,
+            hinge_line_grid,
             spc_set,
             modes,
             damping_ratio,

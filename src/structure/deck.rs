@@ -105,8 +105,14 @@ pub struct ShellFin {
     /// Fixed (grid, DOF).
     pub fixed: Vec<(usize, Dof)>,
     pub links: Vec<RigidLink>,
-    /// The hinge grid: its R2 is the pitch θ.
+    /// The hinge grid: its R2 is the pitch θ (or, with `hinge_axis`, its rotation about the
+    /// hinge line).
     pub hinge: Option<usize>,
+    /// The hinge line's unit direction in the plate's plane, outboard (`e_y > 0`), when the
+    /// hinge is a line (`structure.nastran.hinge_grids`): θ is the hinge grid's rotation about
+    /// it and the rotation across it is held by the hinge. `None`: θ is R2, about basic Y,
+    /// and the grid's R1 is as the deck holds it.
+    pub hinge_axis: Option<[f64; 2]>,
     pub pitch_spring_nm_per_rad: f64,
     pub pitch_inertia_kg_m2: f64,
     /// The grids the spline interpolates (the plates' grids).
@@ -151,6 +157,8 @@ enum State {
     Master(usize),
     Fixed,
     Dependent(usize),
+    /// A rotation of the hinge grid on a hinge line: this coefficient times θ (reduced index).
+    Hinge(usize, f64),
 }
 
 impl ShellFin {
@@ -290,7 +298,31 @@ impl ShellFin {
         }
         let mut tb = DofTransformBuilder::new(n_full);
         let mut state = Vec::with_capacity(n_full);
+        // A hinge line: the hinge grid's (βx, βy) = θ (−e_y, e_x), the rotation across the line
+        // held; a rotation the deck fixes or ties must be the held one.
+        let hinge_line = self.hinge.zip(self.hinge_axis);
+        let mut hinge_theta = None;
         for i in 0..n_full {
+            if let Some((h, [ex, ey])) = hinge_line
+                && (i == 3 * h + 1 || i == 3 * h + 2)
+            {
+                let c = if i == 3 * h + 1 { -ey } else { ex };
+                if (fixed[i] || dependent_of[i].is_some()) && c != 0.0 {
+                    return Err(DeckFinError::Constraint(format!(
+                        "the hinge grid {} has its {} {}: on a hinge line (structure.nastran.hinge_grids) its rotation about the line is the pitch and the hinge holds the rotation across it (allowed: R1 and R2 of the hinge grid free; R1 may be fixed when the line is along basic Y)",
+                        name(h),
+                        dof_name(i % 3),
+                        if fixed[i] {
+                            "fixed"
+                        } else {
+                            "dependent (RBE2)"
+                        }
+                    )));
+                }
+                let th = *hinge_theta.get_or_insert_with(|| tb.add_independent());
+                state.push(State::Hinge(th, c));
+                continue;
+            }
             state.push(if fixed[i] {
                 State::Fixed
             } else if let Some(l) = dependent_of[i] {
@@ -302,6 +334,8 @@ impl ShellFin {
         for i in 0..n_full {
             match state[i] {
                 State::Master(r) => tb.tie(i, &[(r, 1.0)]),
+                State::Hinge(_, 0.0) => tb.fix(i),
+                State::Hinge(r, c) => tb.tie(i, &[(r, c)]),
                 State::Fixed => tb.fix(i),
                 State::Dependent(l) => {
                     let link = self.links[l];
@@ -321,6 +355,11 @@ impl ShellFin {
                         }
                         match state[3 * gn + dn] {
                             State::Master(r) => terms.push((r, c)),
+                            State::Hinge(r, ch) => {
+                                if ch != 0.0 {
+                                    terms.push((r, c * ch));
+                                }
+                            }
                             State::Fixed => {}
                             State::Dependent(_) => {
                                 return Err(DeckFinError::Constraint(format!(
@@ -344,11 +383,13 @@ impl ShellFin {
             }
             .into());
         }
-        // The pitch θ = −βx of the hinge grid, a reduced DOF.
-        let theta = match self.hinge {
+        // The pitch of the hinge grid, a reduced DOF and its sign: θ = −βx, or θ itself on a
+        // hinge line.
+        let theta: Option<(usize, f64)> = match self.hinge {
             None => None,
             Some(h) => match state[3 * h + 1] {
-                State::Master(r) => Some(r),
+                State::Master(r) => Some((r, -1.0)),
+                State::Hinge(r, _) => Some((r, 1.0)),
                 _ => {
                     return Err(DeckFinError::Constraint(format!(
                         "the hinge grid {} has its pitch R2 fixed or dependent: allowed is a hinge grid free in R2 (the pitch)",
@@ -363,19 +404,26 @@ impl ShellFin {
         let mut known_rigid = Vec::new();
         let mut pitch_field = None;
         let hinge_x_m = self.hinge.map(|h| self.grids[h][0]);
-        if let (Some(th), Some(x_h)) = (theta, hinge_x_m) {
+        if let (Some((th, _)), Some(h)) = (theta, self.hinge) {
             k_r[(th, th)] += self.pitch_spring_nm_per_rad;
             m_r[(th, th)] += self.pitch_inertia_kg_m2;
-            // The rigid pitch: every grid rotating by θ = 1 about the hinge axis.
+            // The rigid pitch: every grid rotating by θ = 1 about the hinge axis through the
+            // hinge grid, direction e: w = e_x (y − y_h) − e_y (x − x_h), β = (−e_y, e_x).
+            let [ex, ey] = self.hinge_axis.unwrap_or([0.0, 1.0]);
+            let [x_h, y_h] = self.grids[h];
             let mut reduced = vec![0.0; n_reduced];
             for (i, s) in state.iter().enumerate() {
-                if let State::Master(r) = *s {
-                    let g = i / 3;
-                    reduced[r] = match i % 3 {
-                        0 => -(self.grids[g][0] - x_h),
-                        1 => -1.0,
-                        _ => 0.0,
-                    };
+                let g = i / 3;
+                match *s {
+                    State::Master(r) => {
+                        reduced[r] = match i % 3 {
+                            0 => ex * (self.grids[g][1] - y_h) - ey * (self.grids[g][0] - x_h),
+                            1 => -ey,
+                            _ => ex,
+                        };
+                    }
+                    State::Hinge(r, _) => reduced[r] = 1.0,
+                    _ => {}
                 }
             }
             if self.pitch_spring_nm_per_rad == 0.0 {
@@ -410,9 +458,9 @@ impl ShellFin {
             let pitch_like = pitch_field
                 .as_ref()
                 .is_some_and(|r| m_correlation(&m_r, &phi, r) > 0.5);
-            if let Some(th) = theta
+            if let Some((th, sign)) = theta
                 && (set.rigid[j] || pitch_like)
-                && -set.vectors[(th, j)] < 0.0
+                && sign * set.vectors[(th, j)] < 0.0
             {
                 flip(&mut set, &mut full, j);
             }
@@ -440,7 +488,7 @@ impl ShellFin {
             descriptions.push(name);
         }
         let relative_pitch = (0..self.n_modes)
-            .map(|j| theta.map_or(0.0, |th| -set.vectors[(th, j)]))
+            .map(|j| theta.map_or(0.0, |(th, sign)| sign * set.vectors[(th, j)]))
             .collect();
         let modal = modal_model(&set, descriptions, self.damping_ratio, relative_pitch)?;
         let points: Vec<[f64; 2]> = self.spline_grids.iter().map(|&g| self.grids[g]).collect();
@@ -572,6 +620,7 @@ mod tests {
                 })
                 .collect(),
             hinge: Some(n),
+            hinge_axis: None,
             pitch_spring_nm_per_rad: spring,
             pitch_inertia_kg_m2: inertia,
             spline_grids: (0..n).collect(),
@@ -630,6 +679,7 @@ mod tests {
             fixed: Vec::new(),
             links: Vec::new(),
             hinge: None,
+            hinge_axis: None,
             pitch_spring_nm_per_rad: 0.0,
             pitch_inertia_kg_m2: 0.0,
             spline_grids: Vec::new(),
@@ -809,6 +859,7 @@ mod tests {
             fixed,
             links: Vec::new(),
             hinge: None,
+            hinge_axis: None,
             pitch_spring_nm_per_rad: 0.0,
             pitch_inertia_kg_m2: 0.0,
             spline_grids: (0..n_grids).collect(),
@@ -919,5 +970,75 @@ mod tests {
             assert!(c.abs() < 0.05, "mode {}: {c}", m + 2);
             assert!(c.abs() / f.abs() > 2.5, "mode {}: {c} then {f}", m + 2);
         }
+    }
+
+    /// A hinge line (`hinge_axis`) by its kinematics: the clamped fin's deck rotated by ψ in its
+    /// plane (grids about the hinge grid), with the hinge line along the rotated span and the
+    /// deck's R1 constraint of the hinge grid left to the hinge, has the TOML fin's modes
+    /// (frequencies, relative pitch, nodal deflections up to sign) to 1e-10 — the plate
+    /// elements are isotropic, so only a wrong hinge axis (its rigid pitch, the held rotation,
+    /// the RBE2 ties through θ) could change them; along basic Y the hinge line is the hinge
+    /// grid's R2, the deck's R1 constraint kept, as without it.
+    #[test]
+    fn a_hinge_line_at_any_angle_gives_the_fins_modes() {
+        for (spring, inertia) in [(0.0, 0.0), (150.5, 2.5e-6)] {
+            let f = toml_fin(spring, inertia);
+            let toml = f.build().unwrap();
+            for psi_deg in [0.0f64, 17.0, -40.0] {
+                let mut shell = as_shell(&f);
+                let h = shell.hinge.unwrap();
+                let (sn, c) = psi_deg.to_radians().sin_cos();
+                let [xh, yh] = shell.grids[h];
+                for g in shell.grids.iter_mut() {
+                    let (dx, dy) = (g[0] - xh, g[1] - yh);
+                    *g = [xh + c * dx - sn * dy, yh + sn * dx + c * dy];
+                }
+                shell.hinge_axis = Some([-sn, c]);
+                if psi_deg != 0.0 {
+                    shell.fixed.retain(|&(g, d)| !(g == h && d == 2));
+                }
+                let deck = shell.build().unwrap();
+                for j in 0..f.n_modes {
+                    let (a, b) = (&toml.modal.modes[j], &deck.modal.modes[j]);
+                    let df = (a.frequency_hz - b.frequency_hz).abs();
+                    assert!(
+                        df <= 1e-10 * a.frequency_hz.max(1.0),
+                        "ψ {psi_deg}: mode {}: {} vs {} Hz",
+                        j + 1,
+                        a.frequency_hz,
+                        b.frequency_hz
+                    );
+                    let (pa, pb) = (toml.modal.relative_pitch[j], deck.modal.relative_pitch[j]);
+                    let w = toml.shapes.nodal_w(j);
+                    let peak = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                    let dot: f64 = (0..w.len()).map(|i| w[i] * deck.full[(3 * i, j)]).sum();
+                    let sign = dot.signum();
+                    assert!(
+                        (pa - sign * pb).abs() < 1e-10 * pa.abs().max(1.0),
+                        "ψ {psi_deg}: mode {} pitch {pa} vs {pb}",
+                        j + 1
+                    );
+                    for (node, wn) in w.iter().enumerate() {
+                        let d = (sign * deck.full[(3 * node, j)] - wn).abs();
+                        assert!(d < 1e-10 * peak, "ψ {psi_deg}: mode {} node {node}", j + 1);
+                    }
+                }
+                // On the unrotated fin the names are the TOML fin's too.
+                if psi_deg == 0.0 {
+                    for (a, b) in toml.modal.modes.iter().zip(&deck.modal.modes) {
+                        assert_eq!(a.description, b.description);
+                    }
+                }
+            }
+        }
+        // An inclined hinge line whose grid the deck fixes in R1 is refused, naming the grid.
+        let f = toml_fin(0.0, 0.0);
+        let mut shell = as_shell(&f);
+        shell.hinge_axis = Some([0.6, 0.8]);
+        let err = shell.build().unwrap_err().to_string();
+        assert!(
+            err.contains("hinge grid 118") && err.contains("R1 fixed"),
+            "{err}"
+        );
     }
 }
