@@ -20,7 +20,11 @@
 //!   out, noted); `RBE2` (its bending components); `SPC1` and `SPC` of one set (zero enforced
 //!   value; `structure.nastran.spc_set` chooses when the deck has several).
 //!
-//! The deck is SI (`PARAM,WTMASS` 1 or absent). Refused with an error: `CBAR` / `CBEAM`, a grid out of the plane, a displacement system other than basic, a scalar point. Every card outside the
+//! The deck is SI (`PARAM,WTMASS` 1 or absent), or, with `structure.nastran.units =
+//! "in_lbf_s"`, in inches, pounds-force and seconds, its masses in lbf·s²/in times `PARAM,WTMASS`
+//! (Nastran's meaning: 0.00259 for a deck in pounds-mass): lengths, E, densities, masses,
+//! inertias and CELAS2 K (lbf/in between translations, lbf·in/rad between rotations) are
+//! converted to SI once, on input ([`crate::nastran::units`]); the model file's own keys are SI. Refused with an error: `CBAR` / `CBEAM`, a grid out of the plane, a displacement system other than basic, a scalar point. Every card outside the
 //! structural subset (EIGRL, PARAM, …) and every grid no element, mass, spring or rigid element
 //! uses is named in one warning.
 
@@ -29,6 +33,7 @@ use std::path::Path;
 
 use crate::geometry::Planform;
 use crate::nastran::bulk::{BulkDeck, ShellKind};
+use crate::nastran::units::Units;
 use crate::structure::deck::{PointMass, RigidLink, ShellFin, Spring, component_dof};
 use crate::structure::fem::mitc4::{PlateSection, SHEAR_CORRECTION};
 
@@ -49,6 +54,8 @@ pub struct DeckFinKeys {
     pub pitch_inertia_kg_m2: f64,
     pub planform: Planform,
     pub root_leading_edge_m: [f64; 2],
+    /// The deck's unit system (`structure.nastran.units`).
+    pub units: Units,
 }
 
 /// The deck fin of `deck` (read from `path`) and the warning listing what was not read.
@@ -58,14 +65,35 @@ pub fn shell_fin(
     keys: &DeckFinKeys,
 ) -> Result<(ShellFin, Option<String>), String> {
     deck.check_references().map_err(|e| e.to_string())?;
-    if let Some((w, at)) = deck.wtmass
-        && w != 1.0
-    {
-        return Err(format!(
-            "{}: PARAM WTMASS = {w}: the deck's masses and densities are read as SI kilograms (allowed: WTMASS 1 or absent, the deck in SI)",
-            deck.place(at)
-        ));
-    }
+    // Factors of the deck's units into SI: in-lbf-s masses are WTMASS times lbf·s²/in.
+    let wtmass = match (deck.wtmass, keys.units) {
+        (None, _) => 1.0,
+        (Some((1.0, _)), Units::Si) => 1.0,
+        (Some((w, at)), Units::Si) => {
+            return Err(format!(
+                "{}: PARAM WTMASS = {w}: the deck's masses and densities are read as SI kilograms (allowed: WTMASS 1 or absent, the deck in SI; or structure.nastran.units = \"in_lbf_s\", where WTMASS scales the masses as in Nastran)",
+                deck.place(at)
+            ));
+        }
+        (Some((w, at)), Units::InLbfS) => {
+            if !(w.is_finite() && w > 0.0) {
+                return Err(format!(
+                    "{}: PARAM WTMASS = {w}: allowed is a factor > 0",
+                    deck.place(at)
+                ));
+            }
+            w
+        }
+    };
+    let length = keys.units.length();
+    let mass = keys.units.mass() * wtmass;
+    let stress = keys.units.force() / (length * length);
+    let si = |p: PlateSection| PlateSection {
+        young_pa: p.young_pa * stress,
+        poisson_ratio: p.poisson_ratio,
+        density_kg_m3: p.density_kg_m3 * mass / length.powi(3),
+        thickness_m: p.thickness_m * length,
+    };
     let place = |at| deck.place(at);
     // Cards of the subset that a plate fin cannot hold.
     if let Some(b) = deck.bars.values().next() {
@@ -164,7 +192,7 @@ pub fn shell_fin(
             used.first().expect("a plate has grids")
         ));
     }
-    let xy = |g: u32| [grid(g).basic[0], grid(g).basic[1]];
+    let xy = |g: u32| [grid(g).basic[0] * length, grid(g).basic[1] * length];
     // The hinge line, outboard.
     let hinge_axis = match (keys.hinge_grid, keys.hinge_line_grid) {
         (Some(a), Some(b)) => Some(hinge_line(path, deck, a, b, z0, tol)?),
@@ -226,7 +254,7 @@ pub fn shell_fin(
                 }
                 quads.push(g.map(|id| index[&id]));
                 quad_ids.push(s.id);
-                sections.push(section);
+                sections.push(si(section));
             }
             ShellKind::Ctria3 => {
                 let mut g = [s.grids[0], s.grids[1], s.grids[2]];
@@ -245,7 +273,7 @@ pub fn shell_fin(
                 }
                 trias.push(g.map(|id| index[&id]));
                 tria_ids.push(s.id);
-                tria_sections.push(section);
+                tria_sections.push(si(section));
             }
         }
     }
@@ -284,9 +312,9 @@ pub fn shell_fin(
         }
         masses.push(PointMass {
             grid: index[&m.grid],
-            mass_kg: m.mass,
-            offset_m: [offset[0], offset[1]],
-            inertia_kg_m2: [i11, i21, i22],
+            mass_kg: m.mass * mass,
+            offset_m: [offset[0] * length, offset[1] * length],
+            inertia_kg_m2: [i11, i21, i22].map(|i| i * mass * length * length),
         });
     }
     let mut notes = Vec::new();
@@ -327,8 +355,22 @@ pub fn shell_fin(
                 (index[&g], d, sign)
             })
         };
+        // K in force per length (T3 to T3), force · length per radian (rotations), or, between
+        // a translation and a rotation, force: one factor only in SI.
+        let rotations = ends.iter().filter(|&&(_, c)| c != 3).count();
+        let factor = match (rotations, ends.len()) {
+            (0, _) => keys.units.force() / length,
+            (r, n) if r == n => keys.units.force() * length,
+            _ if keys.units == Units::Si => 1.0,
+            _ => {
+                return Err(fail(
+                    "it joins a translation (3) to a rotation (4, 5), whose K has no one unit in in-lbf-s (allowed: both ends translations or both rotations; or an SI deck)"
+                        .into(),
+                ));
+            }
+        };
         springs.push(Spring {
-            stiffness: s.k,
+            stiffness: s.k * factor,
             ends: [end(s.end1), end(s.end2)],
         });
     }
@@ -451,7 +493,7 @@ pub fn shell_fin(
         (le_tip + pf.tip_chord_m, pf.span_m),
     ] {
         let (gx, gy) = (x + x0, y + y0);
-        let slack = 1e-6 * extent;
+        let slack = 1e-6 * extent * length;
         if gx < plo[0] - slack || gx > phi[0] + slack || gy < plo[1] - slack || gy > phi[1] + slack
         {
             return Err(format!(

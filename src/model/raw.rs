@@ -68,6 +68,8 @@ pub struct RawNastranFin {
     pub sweep_le_deg: f64,
     /// The basic (X, Y) of the planform's root leading edge, m (default [0, 0]).
     pub root_leading_edge_m: Option<Vec<f64>>,
+    /// The deck's unit system: "si" (default) or "in_lbf_s".
+    pub units: Option<String>,
 }
 
 /// The full missile: a free-free body beam with a movable (forward) fin on a hinge and a fixed

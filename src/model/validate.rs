@@ -455,6 +455,17 @@ impl Checker {
                 ));
             }
         };
+        let units = match n.units.as_deref() {
+            None | Some("si") => Units::Si,
+            Some("in_lbf_s") => Units::InLbfS,
+            Some(other) => {
+                return Err(self.out_of_range(
+                    &k("units"),
+                    format!("\"{other}\""),
+                    "\"si\" (metres, kilograms, seconds; the default) or \"in_lbf_s\" (inches, pounds-force, seconds; masses in lbf·s²/in times PARAM WTMASS: the deck is converted to SI on input; the model file's keys stay SI)",
+                ));
+            }
+        };
         let path = self.relative(&n.deck);
         let deck_error = |message: String| ModelError::Inconsistent {
             file: self.file.clone(),
@@ -471,6 +482,7 @@ impl Checker {
             pitch_inertia_kg_m2: inertia,
             planform,
             root_leading_edge_m,
+            units,
         };
         let (fin, warning) = super::nastran::shell_fin(&path, &bulk, &keys).map_err(deck_error)?;
         Ok(NastranFinSpec {

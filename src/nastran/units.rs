@@ -8,6 +8,13 @@
 //! (lbf·in → N·m, times s for damping), and QHH a generalized force per unit dynamic pressure
 //! (lbf·in per psi = in³ → m³). Exact factors: 1 in = 0.0254 m, 1 lbf = 4.448 221 615 260 5 N.
 
+/// Metres per inch.
+pub const M_PER_IN: f64 = 0.0254;
+/// Newtons per pound-force.
+pub const N_PER_LBF: f64 = 4.448_221_615_260_5;
+/// Kilograms per lbf·s²/in (the in-lbf-s system's mass unit, the "slinch").
+pub const KG_PER_LBF_S2_PER_IN: f64 = N_PER_LBF / M_PER_IN;
+
 /// Newton-metres per pound-force inch: the factor of MHH, BHH and KHH.
 pub const NM_PER_LBF_IN: f64 = 4.448_221_615_260_5 * 0.0254;
 /// Cubic metres per cubic inch: the factor of QHH.
@@ -40,6 +47,19 @@ impl Units {
         }
     }
 
+    /// The factor of a force into newtons.
+    pub fn force(self) -> f64 {
+        match self {
+            Self::Si => 1.0,
+            Self::InLbfS => N_PER_LBF,
+        }
+    }
+
+    /// The factor of a mass (force · s² / length) into kilograms.
+    pub fn mass(self) -> f64 {
+        self.force() / self.length()
+    }
+
     /// The factor of a generalized aerodynamic matrix (per unit dynamic pressure) into SI.
     pub fn aerodynamic(self) -> f64 {
         match self {
@@ -60,5 +80,9 @@ mod tests {
         assert!((M3_PER_IN3 - 1.638_706_4e-5).abs() < 1e-20);
         assert_eq!(Units::Si.structural(), 1.0);
         assert_eq!(Units::InLbfS.aerodynamic(), M3_PER_IN3);
+        // 1 slinch = 175.126 835 25 kg (1 lbf·s²/in).
+        assert!((Units::InLbfS.mass() - 175.126_835_246_476_36).abs() < 1e-12);
+        assert_eq!(Units::InLbfS.mass(), KG_PER_LBF_S2_PER_IN);
+        assert_eq!(Units::Si.mass(), 1.0);
     }
 }
