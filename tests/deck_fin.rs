@@ -246,17 +246,18 @@ fn deck_case(tag: &str, deck: &str, keys: &str) -> (String, String) {
 
 #[test]
 fn decks_we_cannot_represent_are_refused_naming_the_deck_the_card_and_what_is_allowed() {
-    // The plain plate is read: two modes of the one clamped quad.
+    // The plain plate is read: the first mode of the one clamped quad (its second, a torsion
+    // across one element, is a half-wave per grid: refused below, "too_coarse").
     let dir = scratch("deck_fin_ok_plate");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("plate.bdf"), PLATE).unwrap();
     let text = std::fs::read_to_string(example("clamped_fin.toml")).unwrap();
-    let block = "[structure.nastran]\ndeck = \"plate.bdf\"\nmodes = 2\nroot_chord_m = 0.1\ntip_chord_m = 0.1\nspan_m = 0.1\n\n";
+    let block = "[structure.nastran]\ndeck = \"plate.bdf\"\nmodes = 1\nroot_chord_m = 0.1\ntip_chord_m = 0.1\nspan_m = 0.1\n\n";
     let model = dir.join("model.toml");
     std::fs::write(&model, with_structure(&text, block)).unwrap();
     let v = json(&["modes", model.to_str().unwrap(), "--json"]);
     let modes = v["modes"].as_array().unwrap();
-    assert_eq!(modes.len(), 2);
+    assert_eq!(modes.len(), 1);
     assert!(
         modes
             .iter()
@@ -269,6 +270,16 @@ fn decks_we_cannot_represent_are_refused_naming_the_deck_the_card_and_what_is_al
             PLATE.replace("ENDDATA", "GRID,5,,0.05,0.,0.\nCTRIA3,2,1,1,5,2\nENDDATA"),
             "",
             &["plate.bdf", "CTRIA3 2", "no area", "allowed: a triangle"],
+        ),
+        (
+            "too_coarse",
+            PLATE.to_string(),
+            "",
+            &[
+                "mesh too coarse for mode 2",
+                "grid",
+                "structure.nastran.modes",
+            ],
         ),
         (
             "out_of_plane",

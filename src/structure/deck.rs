@@ -132,6 +132,11 @@ pub enum DeckFinError {
     Spline(#[from] SplineError),
     #[error("{0}")]
     Constraint(String),
+    /// A mode's half-wave carried by one grid (see [`ShellFin::check_resolution`]).
+    #[error(
+        "mesh too coarse for mode {mode}: the deflection of grid {grid} has the sign opposite to that of every neighbouring grid of its plates (a half-wave on one grid: fewer than about two elements per half-wave); allowed: a mesh with at least two elements per half-wave of every retained mode (refine the deck's plates or keep fewer modes, structure.nastran.modes)"
+    )]
+    MeshTooCoarse { mode: usize, grid: u32 },
 }
 
 /// The modes of a deck fin.
@@ -487,6 +492,13 @@ impl ShellFin {
             };
             descriptions.push(name);
         }
+        let w_free: Vec<bool> = (0..n_grids)
+            .map(|g| matches!(state[3 * g], State::Master(_)))
+            .collect();
+        for j in (0..self.n_modes).filter(|&j| !set.rigid[j]) {
+            let w: Vec<f64> = (0..n_grids).map(|g| full[(3 * g, j)]).collect();
+            self.check_resolution(j + 1, &w, &w_free)?;
+        }
         let relative_pitch = (0..self.n_modes)
             .map(|j| theta.map_or(0.0, |(th, sign)| sign * set.vectors[(th, j)]))
             .collect();
@@ -506,6 +518,65 @@ impl ShellFin {
             mass_kg: self.mass_kg(),
             n_dofs: n_reduced,
         })
+    }
+
+    /// The deck's equivalent of the TOML fin's mesh check
+    /// ([`crate::structure::describe::check_resolution`], at least about two elements per
+    /// half-wave along every row of nodes) on an unstructured mesh: no plate grid may carry a
+    /// half-wave alone, its deflection of the sign opposite to that of every neighbour along
+    /// its plates' edges and at least half the largest of theirs (a grid on a nodal line has
+    /// a deflection small beside its neighbours'; deflections below 1e-3 of the mode's peak
+    /// are zero, as there, and a neighbour below 0.1 of the grid's own is on a nodal line
+    /// and not counted: a half-wave of exactly two elements has its neighbours there). A
+    /// row of nodes whose sign changes exceed half its elements, the TOML fin's refusal, has
+    /// such a grid along the row; the deck's check asks it of all the grid's neighbours, so it
+    /// refuses a mode under-resolved around a grid in every direction (weaker than the TOML
+    /// check's one direction, which an unstructured mesh does not have). Grids whose
+    /// deflection is fixed or follows an RBE2 (`w_free` false: a root on the hinge moves
+    /// rigidly, a sign change at the hinge line is no half-wave) are not judged.
+    pub fn check_resolution(
+        &self,
+        mode: usize,
+        w: &[f64],
+        w_free: &[bool],
+    ) -> Result<(), DeckFinError> {
+        let zero = 1e-3 * w.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let mut neighbours: Vec<Vec<usize>> = vec![Vec::new(); self.grids.len()];
+        let mut edge = |a: usize, b: usize| {
+            neighbours[a].push(b);
+            neighbours[b].push(a);
+        };
+        for q in &self.quads {
+            for k in 0..4 {
+                edge(q[k], q[(k + 1) % 4]);
+            }
+        }
+        for t in &self.trias {
+            for k in 0..3 {
+                edge(t[k], t[(k + 1) % 3]);
+            }
+        }
+        for &g in &self.spline_grids {
+            if !w_free[g] || w[g].abs() <= zero {
+                continue;
+            }
+            let signed: Vec<f64> = neighbours[g]
+                .iter()
+                .map(|&n| w[n])
+                .filter(|v| v.abs() > zero.max(0.1 * w[g].abs()))
+                .collect();
+            let largest = signed.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+            if !signed.is_empty()
+                && signed.iter().all(|v| v.signum() != w[g].signum())
+                && w[g].abs() >= 0.5 * largest
+            {
+                return Err(DeckFinError::MeshTooCoarse {
+                    mode,
+                    grid: self.grid_ids[g],
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The TOML fin's shape classes ([`crate::structure::describe::fin_shape_class`]) on the
@@ -1040,5 +1111,80 @@ mod tests {
             err.contains("hinge grid 118") && err.contains("R1 fixed"),
             "{err}"
         );
+    }
+
+    /// The mesh check against the TOML fin's: on the same fin meshes (12 × 8 to 3 × 2, quads
+    /// and triangles) with more and more modes, the deck refuses a mode with a half-wave on
+    /// one grid, naming the mode and the grid, never earlier than the TOML fin refuses it
+    /// (which counts nodal lines along rows, two elements per half-wave), and refuses every
+    /// mesh the TOML fin refuses once enough modes are kept. Measured first refused mode,
+    /// TOML / deck quads / deck triangles: 12 × 8 with 50 modes 24 / 34 / 28; 6 × 4 9 / 11 /
+    /// 10; 4 × 2 4 / 6 / 6; 3 × 2 4 / 6 / 6; the clamped fin's 5 modes pass (30 on the 12 × 8
+    /// quads too, the triangles refusing mode 28).
+    /// A checkerboard deflection fails and a smooth one passes on a triangulated mesh.
+    #[test]
+    fn too_coarse_decks_are_refused_never_before_the_toml_fin() {
+        let first = |e: Option<String>| {
+            e.map(|m| {
+                assert!(m.starts_with("mesh too coarse for mode "), "{m}");
+                m["mesh too coarse for mode ".len()..]
+                    .split(|c: char| !c.is_ascii_digit())
+                    .next()
+                    .unwrap()
+                    .parse::<usize>()
+                    .unwrap()
+            })
+        };
+        for (ns, nc, modes) in [
+            (12, 8, 5),
+            (12, 8, 30),
+            (12, 8, 50),
+            (6, 4, 20),
+            (4, 2, 12),
+            (3, 2, 8),
+        ] {
+            let mut f = toml_fin(0.0, 0.0);
+            f.n_span = ns;
+            f.n_chord = nc;
+            f.n_modes = modes;
+            let t = first(f.build().err().map(|e| e.to_string()));
+            let d = first(as_shell(&f).build().err().map(|e| e.to_string()));
+            let dt = first(
+                triangulated(&as_shell(&f), false)
+                    .build()
+                    .err()
+                    .map(|e| e.to_string()),
+            );
+            eprintln!(
+                "{ns}x{nc}, {modes} modes: first refused TOML {t:?}, deck {d:?}, triangles {dt:?}"
+            );
+            for deck in [d, dt] {
+                match (t, deck) {
+                    (None, Some(m)) => {
+                        panic!("{ns}x{nc}: the deck refuses mode {m}, the TOML fin none")
+                    }
+                    (Some(a), Some(b)) => assert!(b >= a, "{ns}x{nc}: {b} before {a}"),
+                    _ => {}
+                }
+            }
+            if modes == 5 {
+                assert_eq!((t, d, dt), (None, None, None));
+            } else if modes != 30 {
+                assert!(t.is_some() && d.is_some() && dt.is_some());
+            }
+        }
+        let shell = triangulated(&as_shell(&toml_fin(0.0, 0.0)), true);
+        let n = shell.grids.len();
+        let smooth: Vec<f64> = (0..n)
+            .map(|g| (20.0 * shell.grids[g][0]).sin() + 0.1)
+            .collect();
+        assert!(shell.check_resolution(2, &smooth, &vec![true; n]).is_ok());
+        let checker: Vec<f64> = (0..n)
+            .map(|g| if (g / 9 + g % 9) % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        assert!(matches!(
+            shell.check_resolution(7, &checker, &vec![true; n]),
+            Err(DeckFinError::MeshTooCoarse { mode: 7, .. })
+        ));
     }
 }
