@@ -9,6 +9,8 @@
 //! * `CQUAD4` → one MITC4 plate (the TOML fin's element), counter-clockwise from +Z (a
 //!   clockwise quad is renumbered, which is the same element); no offset (ZOFFS), the
 //!   property's thickness (corner thicknesses blank or equal to it).
+//! * `CTRIA3` → one MITC3 plate ([`crate::structure::deck::mitc3`], the triangle of the MITC4's
+//!   family), counter-clockwise from +Z as the quads, with the same conditions.
 //! * `PSHELL` with T, bending MID2 and transverse-shear MID3 of the same E and ν (our MITC4's
 //!   G = E / (2 (1 + ν)), shear factor 5/6: TS/T blank or within 1e-6 of 5/6), 12I/T³ = 1, no
 //!   MID4 or NSM; mass density from MID1.
@@ -18,8 +20,11 @@
 //!   out, noted); `RBE2` (its bending components); `SPC1` and `SPC` of one set (zero enforced
 //!   value; `structure.nastran.spc_set` chooses when the deck has several).
 //!
-//! The deck is SI (`PARAM,WTMASS` 1 or absent). Refused with an error: `CTRIA3` (no triangular
-//! element here), `CBAR` / `CBEAM`, a grid out of the plane, a displacement system other than basic, a scalar point. Every card outside the
+//! The deck is SI (`PARAM,WTMASS` 1 or absent), or, with `structure.nastran.units =
+//! "in_lbf_s"`, in inches, pounds-force and seconds, its masses in lbf·s²/in times `PARAM,WTMASS`
+//! (Nastran's meaning: 0.00259 for a deck in pounds-mass): lengths, E, densities, masses,
+//! inertias and CELAS2 K (lbf/in between translations, lbf·in/rad between rotations) are
+//! converted to SI once, on input ([`crate::nastran::units`]); the model file's own keys are SI. Refused with an error: `CBAR` / `CBEAM`, a grid out of the plane, a displacement system other than basic, a scalar point. Every card outside the
 //! structural subset (EIGRL, PARAM, …) and every grid no element, mass, spring or rigid element
 //! uses is named in one warning.
 
@@ -28,6 +33,7 @@ use std::path::Path;
 
 use crate::geometry::Planform;
 use crate::nastran::bulk::{BulkDeck, ShellKind};
+use crate::nastran::units::Units;
 use crate::structure::deck::{PointMass, RigidLink, ShellFin, Spring, component_dof};
 use crate::structure::fem::mitc4::{PlateSection, SHEAR_CORRECTION};
 
@@ -39,6 +45,8 @@ pub const MAX_DECK_GRIDS: usize = 1200;
 #[derive(Debug, Clone)]
 pub struct DeckFinKeys {
     pub hinge_grid: Option<u32>,
+    /// The second grid of a hinge line (`hinge_grids = [hinge_grid, this]`).
+    pub hinge_line_grid: Option<u32>,
     pub spc_set: Option<u32>,
     pub modes: usize,
     pub damping_ratio: f64,
@@ -46,6 +54,8 @@ pub struct DeckFinKeys {
     pub pitch_inertia_kg_m2: f64,
     pub planform: Planform,
     pub root_leading_edge_m: [f64; 2],
+    /// The deck's unit system (`structure.nastran.units`).
+    pub units: Units,
 }
 
 /// The deck fin of `deck` (read from `path`) and the warning listing what was not read.
@@ -55,14 +65,35 @@ pub fn shell_fin(
     keys: &DeckFinKeys,
 ) -> Result<(ShellFin, Option<String>), String> {
     deck.check_references().map_err(|e| e.to_string())?;
-    if let Some((w, at)) = deck.wtmass
-        && w != 1.0
-    {
-        return Err(format!(
-            "{}: PARAM WTMASS = {w}: the deck's masses and densities are read as SI kilograms (allowed: WTMASS 1 or absent, the deck in SI)",
-            deck.place(at)
-        ));
-    }
+    // Factors of the deck's units into SI: in-lbf-s masses are WTMASS times lbf·s²/in.
+    let wtmass = match (deck.wtmass, keys.units) {
+        (None, _) => 1.0,
+        (Some((1.0, _)), Units::Si) => 1.0,
+        (Some((w, at)), Units::Si) => {
+            return Err(format!(
+                "{}: PARAM WTMASS = {w}: the deck's masses and densities are read as SI kilograms (allowed: WTMASS 1 or absent, the deck in SI; or structure.nastran.units = \"in_lbf_s\", where WTMASS scales the masses as in Nastran)",
+                deck.place(at)
+            ));
+        }
+        (Some((w, at)), Units::InLbfS) => {
+            if !(w.is_finite() && w > 0.0) {
+                return Err(format!(
+                    "{}: PARAM WTMASS = {w}: allowed is a factor > 0",
+                    deck.place(at)
+                ));
+            }
+            w
+        }
+    };
+    let length = keys.units.length();
+    let mass = keys.units.mass() * wtmass;
+    let stress = keys.units.force() / (length * length);
+    let si = |p: PlateSection| PlateSection {
+        young_pa: p.young_pa * stress,
+        poisson_ratio: p.poisson_ratio,
+        density_kg_m3: p.density_kg_m3 * mass / length.powi(3),
+        thickness_m: p.thickness_m * length,
+    };
     let place = |at| deck.place(at);
     // Cards of the subset that a plate fin cannot hold.
     if let Some(b) = deck.bars.values().next() {
@@ -76,22 +107,15 @@ pub fn shell_fin(
             b.id
         ));
     }
-    if let Some(s) = deck.shells.values().find(|s| s.kind == ShellKind::Ctria3) {
-        return Err(format!(
-            "{}: CTRIA3 {}: triangular plates are not read (our plate element is the MITC4 quad; allowed: CQUAD4)",
-            place(s.at),
-            s.id
-        ));
-    }
     if deck.shells.is_empty() {
         return Err(format!(
-            "{}: the deck has no CQUAD4: a [structure.nastran] fin is a plate (allowed: a deck of CQUAD4 plates)",
+            "{}: the deck has no CQUAD4 or CTRIA3: a [structure.nastran] fin is a plate (allowed: a deck of CQUAD4 and CTRIA3 plates)",
             path.display()
         ));
     }
     if deck.shells.len() > crate::limits::MAX_MESH_ELEMENTS {
         return Err(format!(
-            "{}: {} CQUAD4 exceed the limit of {} plate elements because {}",
+            "{}: {} CQUAD4 and CTRIA3 exceed the limit of {} plate elements because {}",
             path.display(),
             deck.shells.len(),
             crate::limits::MAX_MESH_ELEMENTS,
@@ -122,6 +146,14 @@ pub fn shell_fin(
             ));
         }
         used.insert(h);
+    }
+    if let Some(b) = keys.hinge_line_grid
+        && !deck.grids.contains_key(&b)
+    {
+        return Err(format!(
+            "structure.nastran.hinge_grids: grid {b} is not a GRID of {} (allowed: [A, B], two grids of the deck on the hinge line, A the grid whose rotation about the line is the pitch)",
+            path.display()
+        ));
     }
     if used.len() > MAX_DECK_GRIDS {
         return Err(format!(
@@ -160,13 +192,25 @@ pub fn shell_fin(
             used.first().expect("a plate has grids")
         ));
     }
-    let xy = |g: u32| [grid(g).basic[0], grid(g).basic[1]];
+    let xy = |g: u32| [grid(g).basic[0] * length, grid(g).basic[1] * length];
+    // The hinge line, outboard.
+    let hinge_axis = match (keys.hinge_grid, keys.hinge_line_grid) {
+        (Some(a), Some(b)) => Some(hinge_line(path, deck, a, b, z0, tol)?),
+        _ => None,
+    };
     // Materials and sections.
     let mut quads = Vec::with_capacity(deck.shells.len());
     let mut quad_ids = Vec::with_capacity(deck.shells.len());
     let mut sections = Vec::with_capacity(deck.shells.len());
+    let mut trias = Vec::new();
+    let mut tria_ids = Vec::new();
+    let mut tria_sections = Vec::new();
     for s in deck.shells.values() {
-        let fail = |m: String| format!("{}: CQUAD4 {}: {m}", place(s.at), s.id);
+        let card = match s.kind {
+            ShellKind::Cquad4 => "CQUAD4",
+            ShellKind::Ctria3 => "CTRIA3",
+        };
+        let fail = |m: String| format!("{}: {card} {}: {m}", place(s.at), s.id);
         if s.zoffs != 0.0 {
             return Err(fail(format!(
                 "ZOFFS = {} offsets the plate from its grids, which couples membrane and bending (allowed: ZOFFS blank or 0)",
@@ -185,29 +229,53 @@ pub fn shell_fin(
                 && (t - want).abs() > 1e-12 * want
             {
                 return Err(fail(format!(
-                    "corner thickness T{} = {t} differs from the PSHELL {} thickness: our plate has a constant thickness per element (allowed: T1-T4 blank or equal to it)",
+                    "corner thickness T{} = {t} differs from the PSHELL {} thickness: our plate has a constant thickness per element (allowed: T1-T{} blank or equal to it)",
                     k + 1,
-                    p.id
+                    p.id,
+                    s.grids.len()
                 )));
             }
         }
-        let mut g = [s.grids[0], s.grids[1], s.grids[2], s.grids[3]];
-        let p4 = g.map(xy);
-        let area = 0.5
-            * ((p4[2][0] - p4[0][0]) * (p4[3][1] - p4[1][1])
-                - (p4[3][0] - p4[1][0]) * (p4[2][1] - p4[0][1]));
-        if area.is_nan() || area.abs() <= 1e-12 * extent * extent {
-            return Err(fail(format!(
-                "its grids {g:?} enclose no area in the X-Y plane (allowed: a convex quad)"
-            )));
+        match s.kind {
+            ShellKind::Cquad4 => {
+                let mut g = [s.grids[0], s.grids[1], s.grids[2], s.grids[3]];
+                let p4 = g.map(xy);
+                let area = 0.5
+                    * ((p4[2][0] - p4[0][0]) * (p4[3][1] - p4[1][1])
+                        - (p4[3][0] - p4[1][0]) * (p4[2][1] - p4[0][1]));
+                if area.is_nan() || area.abs() <= 1e-12 * extent * extent {
+                    return Err(fail(format!(
+                        "its grids {g:?} enclose no area in the X-Y plane (allowed: a convex quad)"
+                    )));
+                }
+                if area < 0.0 {
+                    // Clockwise seen from +Z: the same quad counter-clockwise.
+                    g = [g[0], g[3], g[2], g[1]];
+                }
+                quads.push(g.map(|id| index[&id]));
+                quad_ids.push(s.id);
+                sections.push(si(section));
+            }
+            ShellKind::Ctria3 => {
+                let mut g = [s.grids[0], s.grids[1], s.grids[2]];
+                let p3 = g.map(xy);
+                let area = 0.5
+                    * ((p3[1][0] - p3[0][0]) * (p3[2][1] - p3[0][1])
+                        - (p3[2][0] - p3[0][0]) * (p3[1][1] - p3[0][1]));
+                if area.is_nan() || area.abs() <= 1e-12 * extent * extent {
+                    return Err(fail(format!(
+                        "its grids {g:?} enclose no area in the X-Y plane (allowed: a triangle of three distinct, non-collinear grids)"
+                    )));
+                }
+                if area < 0.0 {
+                    // Clockwise seen from +Z: the same triangle counter-clockwise.
+                    g = [g[0], g[2], g[1]];
+                }
+                trias.push(g.map(|id| index[&id]));
+                tria_ids.push(s.id);
+                tria_sections.push(si(section));
+            }
         }
-        if area < 0.0 {
-            // Clockwise seen from +Z: the same quad counter-clockwise.
-            g = [g[0], g[3], g[2], g[1]];
-        }
-        quads.push(g.map(|id| index[&id]));
-        quad_ids.push(s.id);
-        sections.push(section);
     }
     // Masses.
     let mut masses = Vec::new();
@@ -244,9 +312,9 @@ pub fn shell_fin(
         }
         masses.push(PointMass {
             grid: index[&m.grid],
-            mass_kg: m.mass,
-            offset_m: [offset[0], offset[1]],
-            inertia_kg_m2: [i11, i21, i22],
+            mass_kg: m.mass * mass,
+            offset_m: [offset[0] * length, offset[1] * length],
+            inertia_kg_m2: [i11, i21, i22].map(|i| i * mass * length * length),
         });
     }
     let mut notes = Vec::new();
@@ -287,8 +355,22 @@ pub fn shell_fin(
                 (index[&g], d, sign)
             })
         };
+        // K in force per length (T3 to T3), force · length per radian (rotations), or, between
+        // a translation and a rotation, force: one factor only in SI.
+        let rotations = ends.iter().filter(|&&(_, c)| c != 3).count();
+        let factor = match (rotations, ends.len()) {
+            (0, _) => keys.units.force() / length,
+            (r, n) if r == n => keys.units.force() * length,
+            _ if keys.units == Units::Si => 1.0,
+            _ => {
+                return Err(fail(
+                    "it joins a translation (3) to a rotation (4, 5), whose K has no one unit in in-lbf-s (allowed: both ends translations or both rotations; or an SI deck)"
+                        .into(),
+                ));
+            }
+        };
         springs.push(Spring {
-            stiffness: s.k,
+            stiffness: s.k * factor,
             ends: [end(s.end1), end(s.end2)],
         });
     }
@@ -388,7 +470,7 @@ pub fn shell_fin(
     let unused = deck.grids.len() - used.len();
     if unused > 0 {
         notes.push(format!(
-            "{unused} GRID(s) on no CQUAD4, CONM2, CELAS2 or RBE2 left out"
+            "{unused} GRID(s) on no CQUAD4, CTRIA3, CONM2, CELAS2 or RBE2 left out"
         ));
     }
     // The aerodynamic planform on the plates.
@@ -411,7 +493,7 @@ pub fn shell_fin(
         (le_tip + pf.tip_chord_m, pf.span_m),
     ] {
         let (gx, gy) = (x + x0, y + y0);
-        let slack = 1e-6 * extent;
+        let slack = 1e-6 * extent * length;
         if gx < plo[0] - slack || gx > phi[0] + slack || gy < plo[1] - slack || gy > phi[1] + slack
         {
             return Err(format!(
@@ -440,11 +522,15 @@ pub fn shell_fin(
             quads,
             quad_ids,
             sections,
+            trias,
+            tria_ids,
+            tria_sections,
             masses,
             springs,
             fixed: fixed.into_iter().collect(),
             links,
             hinge: keys.hinge_grid.map(|h| index[&h]),
+            hinge_axis,
             pitch_spring_nm_per_rad: keys.pitch_stiffness_nm_per_rad,
             pitch_inertia_kg_m2: keys.pitch_inertia_kg_m2,
             spline_grids,
@@ -454,6 +540,45 @@ pub fn shell_fin(
         },
         warning,
     ))
+}
+
+/// The unit direction, outboard (`e_y > 0`), of the hinge line from grid `a` to grid `b`:
+/// both in the plate's plane, apart, within 75° of basic Y (the pitch is about a spanwise axis;
+/// the aerodynamic planform's x is streamwise).
+fn hinge_line(
+    path: &Path,
+    deck: &BulkDeck,
+    a: u32,
+    b: u32,
+    z0: f64,
+    tol: f64,
+) -> Result<[f64; 2], String> {
+    let key = "structure.nastran.hinge_grids";
+    let (pa, pb) = (deck.grids[&a].basic, deck.grids[&b].basic);
+    if (pb[2] - z0).abs() > tol {
+        return Err(format!(
+            "{key} = [{a}, {b}]: grid {b} of {} is at basic Z = {} off the plate's plane Z = {z0} (allowed: a hinge line in the plate's plane)",
+            path.display(),
+            pb[2]
+        ));
+    }
+    let (dx, dy) = (pb[0] - pa[0], pb[1] - pa[1]);
+    let length = dx.hypot(dy);
+    if length.is_nan() || length <= 1e3 * tol {
+        return Err(format!(
+            "{key} = [{a}, {b}]: the grids of {} are {length} m apart: they do not define a line (allowed: two distinct grids on the hinge line)",
+            path.display()
+        ));
+    }
+    let angle = dx.abs().atan2(dy.abs()).to_degrees();
+    if angle > 75.0 {
+        return Err(format!(
+            "{key} = [{a}, {b}]: the hinge line of {} is {angle:.1}° from basic Y (spanwise) (allowed: within 75°: the fin pitches about a spanwise axis, x streamwise)",
+            path.display()
+        ));
+    }
+    let s = if dy > 0.0 { 1.0 } else { -1.0 };
+    Ok([s * dx / length, s * dy / length])
 }
 
 /// The plate section of a PSHELL (see the module doc for what is allowed).

@@ -378,7 +378,37 @@ impl Checker {
                 )),
             }
         };
-        let hinge_grid = id("hinge_grid", n.hinge_grid)?;
+        let (hinge_grid, hinge_line_grid) = match (n.hinge_grid, n.hinge_grids.as_deref()) {
+            (Some(_), Some(_)) => {
+                return Err(ModelError::Inconsistent {
+                    file: self.file.clone(),
+                    message: format!(
+                        "{} and {} are both given: give one (hinge_grid: the grid whose R2 is the pitch, about basic Y; hinge_grids = [A, B]: a hinge line through two grids, A's rotation about it the pitch)",
+                        k("hinge_grid"),
+                        k("hinge_grids")
+                    ),
+                });
+            }
+            (h, None) => (id("hinge_grid", h)?, None),
+            (None, Some(&[a, b])) => {
+                let (a, b) = (id("hinge_grids", Some(a))?, id("hinge_grids", Some(b))?);
+                if a == b {
+                    return Err(self.out_of_range(
+                        &k("hinge_grids"),
+                        format!("[{}, {}]", a.unwrap_or(0), b.unwrap_or(0)),
+                        "two different grids [A, B] on the hinge line",
+                    ));
+                }
+                (a, b)
+            }
+            (None, Some(other)) => {
+                return Err(self.out_of_range(
+                    &k("hinge_grids"),
+                    format!("{other:?}"),
+                    "two grid ids [A, B] on the hinge line, A the grid whose rotation about the line is the pitch",
+                ));
+            }
+        };
         let spc_set = id("spc_set", n.spc_set)?;
         let modes = self.count(&k("modes"), n.modes, (1, MAX_MODES), MODES_REASON)?;
         let damping_ratio = self.within(&k("damping_ratio"), n.damping_ratio, 0.0, 0.5)?;
@@ -401,7 +431,7 @@ impl Checker {
                     return Err(self.out_of_range(
                         &k(key),
                         v,
-                        "0 without structure.nastran.hinge_grid (the spring and inertia act on the hinge grid's pitch): give hinge_grid",
+                        "0 without structure.nastran.hinge_grid or hinge_grids (the spring and inertia act on the hinge grid's pitch): give hinge_grid or hinge_grids",
                     ));
                 }
             }
@@ -425,6 +455,17 @@ impl Checker {
                 ));
             }
         };
+        let units = match n.units.as_deref() {
+            None | Some("si") => Units::Si,
+            Some("in_lbf_s") => Units::InLbfS,
+            Some(other) => {
+                return Err(self.out_of_range(
+                    &k("units"),
+                    format!("\"{other}\""),
+                    "\"si\" (metres, kilograms, seconds; the default) or \"in_lbf_s\" (inches, pounds-force, seconds; masses in lbf·s²/in times PARAM WTMASS: the deck is converted to SI on input; the model file's keys stay SI)",
+                ));
+            }
+        };
         let path = self.relative(&n.deck);
         let deck_error = |message: String| ModelError::Inconsistent {
             file: self.file.clone(),
@@ -433,6 +474,7 @@ impl Checker {
         let bulk = crate::nastran::bulk::read_bulk(&path).map_err(|e| deck_error(e.to_string()))?;
         let keys = super::nastran::DeckFinKeys {
             hinge_grid,
+            hinge_line_grid,
             spc_set,
             modes,
             damping_ratio,
@@ -440,6 +482,7 @@ impl Checker {
             pitch_inertia_kg_m2: inertia,
             planform,
             root_leading_edge_m,
+            units,
         };
         let (fin, warning) = super::nastran::shell_fin(&path, &bulk, &keys).map_err(deck_error)?;
         Ok(NastranFinSpec {

@@ -40,6 +40,9 @@ use crate::structure::modal::ModalModel;
 use crate::structure::modes::{modal_model, ordinal};
 use crate::structure::spline::{SplineError, SplineModeShapes};
 
+pub mod mitc3;
+use mitc3::mitc3_matrices;
+
 /// A DOF of a grid: 0 `w`, 1 `βx`, 2 `βy`.
 pub type Dof = usize;
 
@@ -90,14 +93,26 @@ pub struct ShellFin {
     /// Quads by grid index, counter-clockwise.
     pub quads: Vec<[usize; 4]>,
     pub quad_ids: Vec<u32>,
+    /// Each quad's section.
     pub sections: Vec<PlateSection>,
+    /// Triangles (MITC3) by grid index, counter-clockwise.
+    pub trias: Vec<[usize; 3]>,
+    pub tria_ids: Vec<u32>,
+    /// Each triangle's section.
+    pub tria_sections: Vec<PlateSection>,
     pub masses: Vec<PointMass>,
     pub springs: Vec<Spring>,
     /// Fixed (grid, DOF).
     pub fixed: Vec<(usize, Dof)>,
     pub links: Vec<RigidLink>,
-    /// The hinge grid: its R2 is the pitch θ.
+    /// The hinge grid: its R2 is the pitch θ (or, with `hinge_axis`, its rotation about the
+    /// hinge line).
     pub hinge: Option<usize>,
+    /// The hinge line's unit direction in the plate's plane, outboard (`e_y > 0`), when the
+    /// hinge is a line (`structure.nastran.hinge_grids`): θ is the hinge grid's rotation about
+    /// it and the rotation across it is held by the hinge. `None`: θ is R2, about basic Y,
+    /// and the grid's R1 is as the deck holds it.
+    pub hinge_axis: Option<[f64; 2]>,
     pub pitch_spring_nm_per_rad: f64,
     pub pitch_inertia_kg_m2: f64,
     /// The grids the spline interpolates (the plates' grids).
@@ -117,6 +132,11 @@ pub enum DeckFinError {
     Spline(#[from] SplineError),
     #[error("{0}")]
     Constraint(String),
+    /// A mode's half-wave carried by one grid (see [`ShellFin::check_resolution`]).
+    #[error(
+        "mesh too coarse for mode {mode}: the deflection of grid {grid} has the sign opposite to that of every neighbouring grid of its plates (a half-wave on one grid: fewer than about two elements per half-wave); allowed: a mesh with at least two elements per half-wave of every retained mode (refine the deck's plates or keep fewer modes, structure.nastran.modes)"
+    )]
+    MeshTooCoarse { mode: usize, grid: u32 },
 }
 
 /// The modes of a deck fin.
@@ -142,10 +162,12 @@ enum State {
     Master(usize),
     Fixed,
     Dependent(usize),
+    /// A rotation of the hinge grid on a hinge line: this coefficient times θ (reduced index).
+    Hinge(usize, f64),
 }
 
 impl ShellFin {
-    /// Assembled `(K, M)` over all grids' `(w, βx, βy)`: the MITC4 plates, then the point
+    /// Assembled `(K, M)` over all grids' `(w, βx, βy)`: the MITC4 quads, the MITC3 triangles, then the point
     /// masses and springs.
     pub fn assemble(&self) -> Result<(Mat<f64>, Mat<f64>), StructureError> {
         let n = PLATE_DOFS_PER_NODE * self.grids.len();
@@ -154,6 +176,21 @@ impl ShellFin {
         for (e, (nodes, section)) in self.quads.iter().zip(&self.sections).enumerate() {
             let xy = nodes.map(|g| self.grids[g]);
             let em = mitc4_matrices(&xy, section, e)?;
+            for (p, &np) in nodes.iter().enumerate() {
+                for (q, &nq) in nodes.iter().enumerate() {
+                    for a in 0..3 {
+                        for b in 0..3 {
+                            let (gi, gj) = (3 * np + a, 3 * nq + b);
+                            k[(gi, gj)] += em.stiffness[3 * p + a][3 * q + b];
+                            m[(gi, gj)] += em.mass[3 * p + a][3 * q + b];
+                        }
+                    }
+                }
+            }
+        }
+        for (e, (nodes, section)) in self.trias.iter().zip(&self.tria_sections).enumerate() {
+            let xy = nodes.map(|g| self.grids[g]);
+            let em = mitc3_matrices(&xy, section, self.quads.len() + e)?;
             for (p, &np) in nodes.iter().enumerate() {
                 for (q, &nq) in nodes.iter().enumerate() {
                     for a in 0..3 {
@@ -214,7 +251,19 @@ impl ShellFin {
                 s.density_kg_m3 * s.thickness_m * area
             })
             .sum();
-        plates + self.masses.iter().map(|m| m.mass_kg).sum::<f64>()
+        let trias: f64 = self
+            .trias
+            .iter()
+            .zip(&self.tria_sections)
+            .map(|(t, s)| {
+                let xy = t.map(|g| self.grids[g]);
+                let area = 0.5
+                    * ((xy[1][0] - xy[0][0]) * (xy[2][1] - xy[0][1])
+                        - (xy[2][0] - xy[0][0]) * (xy[1][1] - xy[0][1]));
+                s.density_kg_m3 * s.thickness_m * area
+            })
+            .sum();
+        plates + trias + self.masses.iter().map(|m| m.mass_kg).sum::<f64>()
     }
 
     /// Solve the lowest `n_modes` modes and carry them to the panels.
@@ -254,7 +303,31 @@ impl ShellFin {
         }
         let mut tb = DofTransformBuilder::new(n_full);
         let mut state = Vec::with_capacity(n_full);
+        // A hinge line: the hinge grid's (βx, βy) = θ (−e_y, e_x), the rotation across the line
+        // held; a rotation the deck fixes or ties must be the held one.
+        let hinge_line = self.hinge.zip(self.hinge_axis);
+        let mut hinge_theta = None;
         for i in 0..n_full {
+            if let Some((h, [ex, ey])) = hinge_line
+                && (i == 3 * h + 1 || i == 3 * h + 2)
+            {
+                let c = if i == 3 * h + 1 { -ey } else { ex };
+                if (fixed[i] || dependent_of[i].is_some()) && c != 0.0 {
+                    return Err(DeckFinError::Constraint(format!(
+                        "the hinge grid {} has its {} {}: on a hinge line (structure.nastran.hinge_grids) its rotation about the line is the pitch and the hinge holds the rotation across it (allowed: R1 and R2 of the hinge grid free; R1 may be fixed when the line is along basic Y)",
+                        name(h),
+                        dof_name(i % 3),
+                        if fixed[i] {
+                            "fixed"
+                        } else {
+                            "dependent (RBE2)"
+                        }
+                    )));
+                }
+                let th = *hinge_theta.get_or_insert_with(|| tb.add_independent());
+                state.push(State::Hinge(th, c));
+                continue;
+            }
             state.push(if fixed[i] {
                 State::Fixed
             } else if let Some(l) = dependent_of[i] {
@@ -266,6 +339,8 @@ impl ShellFin {
         for i in 0..n_full {
             match state[i] {
                 State::Master(r) => tb.tie(i, &[(r, 1.0)]),
+                State::Hinge(_, 0.0) => tb.fix(i),
+                State::Hinge(r, c) => tb.tie(i, &[(r, c)]),
                 State::Fixed => tb.fix(i),
                 State::Dependent(l) => {
                     let link = self.links[l];
@@ -285,6 +360,11 @@ impl ShellFin {
                         }
                         match state[3 * gn + dn] {
                             State::Master(r) => terms.push((r, c)),
+                            State::Hinge(r, ch) => {
+                                if ch != 0.0 {
+                                    terms.push((r, c * ch));
+                                }
+                            }
                             State::Fixed => {}
                             State::Dependent(_) => {
                                 return Err(DeckFinError::Constraint(format!(
@@ -308,11 +388,13 @@ impl ShellFin {
             }
             .into());
         }
-        // The pitch θ = −βx of the hinge grid, a reduced DOF.
-        let theta = match self.hinge {
+        // The pitch of the hinge grid, a reduced DOF and its sign: θ = −βx, or θ itself on a
+        // hinge line.
+        let theta: Option<(usize, f64)> = match self.hinge {
             None => None,
             Some(h) => match state[3 * h + 1] {
-                State::Master(r) => Some(r),
+                State::Master(r) => Some((r, -1.0)),
+                State::Hinge(r, _) => Some((r, 1.0)),
                 _ => {
                     return Err(DeckFinError::Constraint(format!(
                         "the hinge grid {} has its pitch R2 fixed or dependent: allowed is a hinge grid free in R2 (the pitch)",
@@ -327,19 +409,26 @@ impl ShellFin {
         let mut known_rigid = Vec::new();
         let mut pitch_field = None;
         let hinge_x_m = self.hinge.map(|h| self.grids[h][0]);
-        if let (Some(th), Some(x_h)) = (theta, hinge_x_m) {
+        if let (Some((th, _)), Some(h)) = (theta, self.hinge) {
             k_r[(th, th)] += self.pitch_spring_nm_per_rad;
             m_r[(th, th)] += self.pitch_inertia_kg_m2;
-            // The rigid pitch: every grid rotating by θ = 1 about the hinge axis.
+            // The rigid pitch: every grid rotating by θ = 1 about the hinge axis through the
+            // hinge grid, direction e: w = e_x (y − y_h) − e_y (x − x_h), β = (−e_y, e_x).
+            let [ex, ey] = self.hinge_axis.unwrap_or([0.0, 1.0]);
+            let [x_h, y_h] = self.grids[h];
             let mut reduced = vec![0.0; n_reduced];
             for (i, s) in state.iter().enumerate() {
-                if let State::Master(r) = *s {
-                    let g = i / 3;
-                    reduced[r] = match i % 3 {
-                        0 => -(self.grids[g][0] - x_h),
-                        1 => -1.0,
-                        _ => 0.0,
-                    };
+                let g = i / 3;
+                match *s {
+                    State::Master(r) => {
+                        reduced[r] = match i % 3 {
+                            0 => ex * (self.grids[g][1] - y_h) - ey * (self.grids[g][0] - x_h),
+                            1 => -ey,
+                            _ => ex,
+                        };
+                    }
+                    State::Hinge(r, _) => reduced[r] = 1.0,
+                    _ => {}
                 }
             }
             if self.pitch_spring_nm_per_rad == 0.0 {
@@ -374,9 +463,9 @@ impl ShellFin {
             let pitch_like = pitch_field
                 .as_ref()
                 .is_some_and(|r| m_correlation(&m_r, &phi, r) > 0.5);
-            if let Some(th) = theta
+            if let Some((th, sign)) = theta
                 && (set.rigid[j] || pitch_like)
-                && -set.vectors[(th, j)] < 0.0
+                && sign * set.vectors[(th, j)] < 0.0
             {
                 flip(&mut set, &mut full, j);
             }
@@ -403,8 +492,15 @@ impl ShellFin {
             };
             descriptions.push(name);
         }
+        let w_free: Vec<bool> = (0..n_grids)
+            .map(|g| matches!(state[3 * g], State::Master(_)))
+            .collect();
+        for j in (0..self.n_modes).filter(|&j| !set.rigid[j]) {
+            let w: Vec<f64> = (0..n_grids).map(|g| full[(3 * g, j)]).collect();
+            self.check_resolution(j + 1, &w, &w_free)?;
+        }
         let relative_pitch = (0..self.n_modes)
-            .map(|j| theta.map_or(0.0, |th| -set.vectors[(th, j)]))
+            .map(|j| theta.map_or(0.0, |(th, sign)| sign * set.vectors[(th, j)]))
             .collect();
         let modal = modal_model(&set, descriptions, self.damping_ratio, relative_pitch)?;
         let points: Vec<[f64; 2]> = self.spline_grids.iter().map(|&g| self.grids[g]).collect();
@@ -422,6 +518,65 @@ impl ShellFin {
             mass_kg: self.mass_kg(),
             n_dofs: n_reduced,
         })
+    }
+
+    /// The deck's equivalent of the TOML fin's mesh check
+    /// ([`crate::structure::describe::check_resolution`], at least about two elements per
+    /// half-wave along every row of nodes) on an unstructured mesh: no plate grid may carry a
+    /// half-wave alone, its deflection of the sign opposite to that of every neighbour along
+    /// its plates' edges and at least half the largest of theirs (a grid on a nodal line has
+    /// a deflection small beside its neighbours'; deflections below 1e-3 of the mode's peak
+    /// are zero, as there, and a neighbour below 0.1 of the grid's own is on a nodal line
+    /// and not counted: a half-wave of exactly two elements has its neighbours there). A
+    /// row of nodes whose sign changes exceed half its elements, the TOML fin's refusal, has
+    /// such a grid along the row; the deck's check asks it of all the grid's neighbours, so it
+    /// refuses a mode under-resolved around a grid in every direction (weaker than the TOML
+    /// check's one direction, which an unstructured mesh does not have). Grids whose
+    /// deflection is fixed or follows an RBE2 (`w_free` false: a root on the hinge moves
+    /// rigidly, a sign change at the hinge line is no half-wave) are not judged.
+    pub fn check_resolution(
+        &self,
+        mode: usize,
+        w: &[f64],
+        w_free: &[bool],
+    ) -> Result<(), DeckFinError> {
+        let zero = 1e-3 * w.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let mut neighbours: Vec<Vec<usize>> = vec![Vec::new(); self.grids.len()];
+        let mut edge = |a: usize, b: usize| {
+            neighbours[a].push(b);
+            neighbours[b].push(a);
+        };
+        for q in &self.quads {
+            for k in 0..4 {
+                edge(q[k], q[(k + 1) % 4]);
+            }
+        }
+        for t in &self.trias {
+            for k in 0..3 {
+                edge(t[k], t[(k + 1) % 3]);
+            }
+        }
+        for &g in &self.spline_grids {
+            if !w_free[g] || w[g].abs() <= zero {
+                continue;
+            }
+            let signed: Vec<f64> = neighbours[g]
+                .iter()
+                .map(|&n| w[n])
+                .filter(|v| v.abs() > zero.max(0.1 * w[g].abs()))
+                .collect();
+            let largest = signed.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+            if !signed.is_empty()
+                && signed.iter().all(|v| v.signum() != w[g].signum())
+                && w[g].abs() >= 0.5 * largest
+            {
+                return Err(DeckFinError::MeshTooCoarse {
+                    mode,
+                    grid: self.grid_ids[g],
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The TOML fin's shape classes ([`crate::structure::describe::fin_shape_class`]) on the
@@ -522,6 +677,9 @@ mod tests {
             quads: mesh.elements.clone(),
             quad_ids: (1..=mesh.elements.len() as u32).collect(),
             sections,
+            trias: Vec::new(),
+            tria_ids: Vec::new(),
+            tria_sections: Vec::new(),
             masses: Vec::new(),
             springs: Vec::new(),
             fixed: vec![(n, 0), (n, 2)],
@@ -533,6 +691,7 @@ mod tests {
                 })
                 .collect(),
             hinge: Some(n),
+            hinge_axis: None,
             pitch_spring_nm_per_rad: spring,
             pitch_inertia_kg_m2: inertia,
             spline_grids: (0..n).collect(),
@@ -583,11 +742,15 @@ mod tests {
             quads: Vec::new(),
             quad_ids: Vec::new(),
             sections: Vec::new(),
+            trias: Vec::new(),
+            tria_ids: Vec::new(),
+            tria_sections: Vec::new(),
             masses,
             springs,
             fixed: Vec::new(),
             links: Vec::new(),
             hinge: None,
+            hinge_axis: None,
             pitch_spring_nm_per_rad: 0.0,
             pitch_inertia_kg_m2: 0.0,
             spline_grids: Vec::new(),
@@ -703,5 +866,325 @@ mod tests {
         for (j, &(dw, ds)) in rel.iter().enumerate() {
             assert!(dw < 5e-2 && ds < 3e-2, "mode {}: {dw:e} {ds:e}", j + 1);
         }
+    }
+
+    /// The shell with every quad split into two MITC3 triangles (along the diagonal 0-2, or
+    /// alternately 0-2 and 1-3 when `alternate`), the same grids, sections and constraints.
+    fn triangulated(shell: &ShellFin, alternate: bool) -> ShellFin {
+        let mut t = shell.clone();
+        t.trias.clear();
+        t.tria_sections.clear();
+        for (e, (q, s)) in shell.quads.iter().zip(&shell.sections).enumerate() {
+            let pair = if alternate && e % 2 == 1 {
+                [[q[0], q[1], q[3]], [q[1], q[2], q[3]]]
+            } else {
+                [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]
+            };
+            t.trias.extend(pair);
+            t.tria_sections.extend([*s, *s]);
+        }
+        t.tria_ids = (1..=t.trias.len() as u32).collect();
+        t.quads.clear();
+        t.quad_ids.clear();
+        t.sections.clear();
+        t
+    }
+
+    /// Leissa's simply supported square plate (a = 1 m, h/a = 0.01, ν = 0.3) on n × n quads,
+    /// w fixed on the four edges.
+    fn ssss_square(n: usize, n_modes: usize) -> ShellFin {
+        let section = PlateSection {
+            young_pa: 200e9,
+            poisson_ratio: 0.3,
+            density_kg_m3: 7800.0,
+            thickness_m: 0.01,
+        };
+        let h = 1.0 / n as f64;
+        let id = |i: usize, j: usize| i * (n + 1) + j;
+        let mut grids = Vec::new();
+        let mut fixed = Vec::new();
+        for i in 0..=n {
+            for j in 0..=n {
+                grids.push([j as f64 * h, i as f64 * h]);
+                if i == 0 || j == 0 || i == n || j == n {
+                    fixed.push((id(i, j), 0));
+                }
+            }
+        }
+        let quads: Vec<[usize; 4]> = (0..n)
+            .flat_map(|i| {
+                (0..n).map(move |j| [id(i, j), id(i, j + 1), id(i + 1, j + 1), id(i + 1, j)])
+            })
+            .collect();
+        let n_grids = grids.len();
+        ShellFin {
+            grid_ids: (1..=n_grids as u32).collect(),
+            quad_ids: (1..=quads.len() as u32).collect(),
+            sections: vec![section; quads.len()],
+            quads,
+            trias: Vec::new(),
+            tria_ids: Vec::new(),
+            tria_sections: Vec::new(),
+            masses: Vec::new(),
+            springs: Vec::new(),
+            fixed,
+            links: Vec::new(),
+            hinge: None,
+            hinge_axis: None,
+            pitch_spring_nm_per_rad: 0.0,
+            pitch_inertia_kg_m2: 0.0,
+            spline_grids: (0..n_grids).collect(),
+            planform_origin_m: [0.0, 0.0],
+            n_modes,
+            damping_ratio: 0.0,
+            grids,
+        }
+    }
+
+    /// Leissa's λ = ω a² √(ρ h / D) of a deck plate's modes.
+    fn ssss_lambdas(shell: &ShellFin) -> Vec<f64> {
+        let s = shell
+            .sections
+            .first()
+            .or(shell.tria_sections.first())
+            .unwrap();
+        let scale = (s.density_kg_m3 * s.thickness_m / s.flexural_rigidity_nm()).sqrt();
+        shell
+            .build()
+            .unwrap()
+            .modal
+            .modes
+            .iter()
+            .map(|m| 2.0 * std::f64::consts::PI * m.frequency_hz * scale)
+            .collect()
+    }
+
+    /// CTRIA3 as the stabilized MITC3 against the closed form: the simply supported square
+    /// plate's λ = π² (m² + n²) (Leissa 1969, Eq 4.25, exact for Kirchhoff; at h/a = 0.01
+    /// Mindlin's correction, ~1e-3, is below the mesh error), on n × n squares each split into
+    /// two triangles (one diagonal, and alternating diagonals): the error of every one of the
+    /// four modes falls with each halving, by at least 2.5 × from 8 to 16 (about second
+    /// order), and at 16 × 16 is within 3 % (λ1 within 1 %; the quads of the same grids, printed
+    /// beside, 0.3 % and 1.5 %). Measured (one diagonal): 16 × 16 errors 0.3, 1.3, 2.0, 2.7 %.
+    #[test]
+    fn triangle_plates_converge_to_leissas_simply_supported_square() {
+        let exact = [2.0, 5.0, 5.0, 8.0].map(|c| c * std::f64::consts::PI.powi(2));
+        for alternate in [false, true] {
+            let mut errors = Vec::new();
+            for n in [4, 8, 16] {
+                let quad = ssss_square(n, 4);
+                let tri = ssss_lambdas(&triangulated(&quad, alternate));
+                let q = ssss_lambdas(&quad);
+                let e: Vec<f64> = tri
+                    .iter()
+                    .zip(&exact)
+                    .map(|(g, x)| ((g - x) / x).abs())
+                    .collect();
+                eprintln!(
+                    "SSSS {n}x{n} triangles (alternate {alternate}): λ {tri:.4?}, errors {e:.4?}; quads λ {q:.4?}"
+                );
+                errors.push(e);
+            }
+            for (m, &e16) in errors[2].iter().enumerate() {
+                let (e4, e8) = (errors[0][m], errors[1][m]);
+                assert!(e8 < e4 && e16 < e8, "mode {}: {e4} {e8} {e16}", m + 1);
+                assert!(e8 / e16 > 2.5, "mode {}: ratio {}", m + 1, e8 / e16);
+                assert!(e16 < 0.03, "mode {}: {e16}", m + 1);
+            }
+            assert!(errors[2][0] < 0.01, "{:?}", errors[2]);
+        }
+    }
+
+    /// The clamped fin (12 × 8, hinged, free pitch) with each quad split into two triangles
+    /// against the TOML fin of quads: the rigid pitch is exact (the spline and the element
+    /// reproduce a rigid rotation) and the elastic modes agree to the mesh's discretization,
+    /// which halves with the mesh: the 24 × 16 triangle fin is closer to the 24 × 16 quad fin
+    /// than the 12 × 8 one is to the 12 × 8 quads, and both approach each other (the
+    /// difference falls by at least 2.5 × per halving; measured values printed). Names and
+    /// kinds are the same.
+    #[test]
+    fn a_triangulated_fin_converges_to_the_quad_fin() {
+        let mut diffs = Vec::new();
+        for (n_span, n_chord) in [(12, 8), (24, 16)] {
+            let mut f = toml_fin(0.0, 0.0);
+            f.n_span = n_span;
+            f.n_chord = n_chord;
+            let quad = f.build().unwrap();
+            let tri = triangulated(&as_shell(&f), false).build().unwrap();
+            assert!((tri.mass_kg - quad.mass_kg).abs() < 1e-12 * quad.mass_kg);
+            let mut d = Vec::new();
+            for (a, b) in quad.modal.modes.iter().zip(&tri.modal.modes) {
+                assert_eq!(a.description, b.description);
+                assert_eq!(a.kind, b.kind);
+                if a.frequency_hz == 0.0 {
+                    assert_eq!(b.frequency_hz, 0.0);
+                    continue;
+                }
+                d.push((b.frequency_hz - a.frequency_hz) / a.frequency_hz);
+            }
+            eprintln!(
+                "fin {n_span}x{n_chord}: quads {:.3?} Hz, triangles {:.3?} Hz, relative {d:.5?}",
+                quad.modal
+                    .modes
+                    .iter()
+                    .map(|m| m.frequency_hz)
+                    .collect::<Vec<_>>(),
+                tri.modal
+                    .modes
+                    .iter()
+                    .map(|m| m.frequency_hz)
+                    .collect::<Vec<_>>()
+            );
+            diffs.push(d);
+        }
+        for (m, (c, f)) in diffs[0].iter().zip(&diffs[1]).enumerate() {
+            assert!(c.abs() < 0.05, "mode {}: {c}", m + 2);
+            assert!(c.abs() / f.abs() > 2.5, "mode {}: {c} then {f}", m + 2);
+        }
+    }
+
+    /// A hinge line (`hinge_axis`) by its kinematics: the clamped fin's deck rotated by ψ in its
+    /// plane (grids about the hinge grid), with the hinge line along the rotated span and the
+    /// deck's R1 constraint of the hinge grid left to the hinge, has the TOML fin's modes
+    /// (frequencies, relative pitch, nodal deflections up to sign) to 1e-10 — the plate
+    /// elements are isotropic, so only a wrong hinge axis (its rigid pitch, the held rotation,
+    /// the RBE2 ties through θ) could change them; along basic Y the hinge line is the hinge
+    /// grid's R2, the deck's R1 constraint kept, as without it.
+    #[test]
+    fn a_hinge_line_at_any_angle_gives_the_fins_modes() {
+        for (spring, inertia) in [(0.0, 0.0), (150.5, 2.5e-6)] {
+            let f = toml_fin(spring, inertia);
+            let toml = f.build().unwrap();
+            for psi_deg in [0.0f64, 17.0, -40.0] {
+                let mut shell = as_shell(&f);
+                let h = shell.hinge.unwrap();
+                let (sn, c) = psi_deg.to_radians().sin_cos();
+                let [xh, yh] = shell.grids[h];
+                for g in shell.grids.iter_mut() {
+                    let (dx, dy) = (g[0] - xh, g[1] - yh);
+                    *g = [xh + c * dx - sn * dy, yh + sn * dx + c * dy];
+                }
+                shell.hinge_axis = Some([-sn, c]);
+                if psi_deg != 0.0 {
+                    shell.fixed.retain(|&(g, d)| !(g == h && d == 2));
+                }
+                let deck = shell.build().unwrap();
+                for j in 0..f.n_modes {
+                    let (a, b) = (&toml.modal.modes[j], &deck.modal.modes[j]);
+                    let df = (a.frequency_hz - b.frequency_hz).abs();
+                    assert!(
+                        df <= 1e-10 * a.frequency_hz.max(1.0),
+                        "ψ {psi_deg}: mode {}: {} vs {} Hz",
+                        j + 1,
+                        a.frequency_hz,
+                        b.frequency_hz
+                    );
+                    let (pa, pb) = (toml.modal.relative_pitch[j], deck.modal.relative_pitch[j]);
+                    let w = toml.shapes.nodal_w(j);
+                    let peak = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                    let dot: f64 = (0..w.len()).map(|i| w[i] * deck.full[(3 * i, j)]).sum();
+                    let sign = dot.signum();
+                    assert!(
+                        (pa - sign * pb).abs() < 1e-10 * pa.abs().max(1.0),
+                        "ψ {psi_deg}: mode {} pitch {pa} vs {pb}",
+                        j + 1
+                    );
+                    for (node, wn) in w.iter().enumerate() {
+                        let d = (sign * deck.full[(3 * node, j)] - wn).abs();
+                        assert!(d < 1e-10 * peak, "ψ {psi_deg}: mode {} node {node}", j + 1);
+                    }
+                }
+                // On the unrotated fin the names are the TOML fin's too.
+                if psi_deg == 0.0 {
+                    for (a, b) in toml.modal.modes.iter().zip(&deck.modal.modes) {
+                        assert_eq!(a.description, b.description);
+                    }
+                }
+            }
+        }
+        // An inclined hinge line whose grid the deck fixes in R1 is refused, naming the grid.
+        let f = toml_fin(0.0, 0.0);
+        let mut shell = as_shell(&f);
+        shell.hinge_axis = Some([0.6, 0.8]);
+        let err = shell.build().unwrap_err().to_string();
+        assert!(
+            err.contains("hinge grid 118") && err.contains("R1 fixed"),
+            "{err}"
+        );
+    }
+
+    /// The mesh check against the TOML fin's: on the same fin meshes (12 × 8 to 3 × 2, quads
+    /// and triangles) with more and more modes, the deck refuses a mode with a half-wave on
+    /// one grid, naming the mode and the grid, never earlier than the TOML fin refuses it
+    /// (which counts nodal lines along rows, two elements per half-wave), and refuses every
+    /// mesh the TOML fin refuses once enough modes are kept. Measured first refused mode,
+    /// TOML / deck quads / deck triangles: 12 × 8 with 50 modes 24 / 34 / 28; 6 × 4 9 / 11 /
+    /// 10; 4 × 2 4 / 6 / 6; 3 × 2 4 / 6 / 6; the clamped fin's 5 modes pass (30 on the 12 × 8
+    /// quads too, the triangles refusing mode 28).
+    /// A checkerboard deflection fails and a smooth one passes on a triangulated mesh.
+    #[test]
+    fn too_coarse_decks_are_refused_never_before_the_toml_fin() {
+        let first = |e: Option<String>| {
+            e.map(|m| {
+                assert!(m.starts_with("mesh too coarse for mode "), "{m}");
+                m["mesh too coarse for mode ".len()..]
+                    .split(|c: char| !c.is_ascii_digit())
+                    .next()
+                    .unwrap()
+                    .parse::<usize>()
+                    .unwrap()
+            })
+        };
+        for (ns, nc, modes) in [
+            (12, 8, 5),
+            (12, 8, 30),
+            (12, 8, 50),
+            (6, 4, 20),
+            (4, 2, 12),
+            (3, 2, 8),
+        ] {
+            let mut f = toml_fin(0.0, 0.0);
+            f.n_span = ns;
+            f.n_chord = nc;
+            f.n_modes = modes;
+            let t = first(f.build().err().map(|e| e.to_string()));
+            let d = first(as_shell(&f).build().err().map(|e| e.to_string()));
+            let dt = first(
+                triangulated(&as_shell(&f), false)
+                    .build()
+                    .err()
+                    .map(|e| e.to_string()),
+            );
+            eprintln!(
+                "{ns}x{nc}, {modes} modes: first refused TOML {t:?}, deck {d:?}, triangles {dt:?}"
+            );
+            for deck in [d, dt] {
+                match (t, deck) {
+                    (None, Some(m)) => {
+                        panic!("{ns}x{nc}: the deck refuses mode {m}, the TOML fin none")
+                    }
+                    (Some(a), Some(b)) => assert!(b >= a, "{ns}x{nc}: {b} before {a}"),
+                    _ => {}
+                }
+            }
+            if modes == 5 {
+                assert_eq!((t, d, dt), (None, None, None));
+            } else if modes != 30 {
+                assert!(t.is_some() && d.is_some() && dt.is_some());
+            }
+        }
+        let shell = triangulated(&as_shell(&toml_fin(0.0, 0.0)), true);
+        let n = shell.grids.len();
+        let smooth: Vec<f64> = (0..n)
+            .map(|g| (20.0 * shell.grids[g][0]).sin() + 0.1)
+            .collect();
+        assert!(shell.check_resolution(2, &smooth, &vec![true; n]).is_ok());
+        let checker: Vec<f64> = (0..n)
+            .map(|g| if (g / 9 + g % 9) % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        assert!(matches!(
+            shell.check_resolution(7, &checker, &vec![true; n]),
+            Err(DeckFinError::MeshTooCoarse { mode: 7, .. })
+        ));
     }
 }
