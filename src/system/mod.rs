@@ -261,7 +261,7 @@ pub fn build_structure(
             let k = pitch_stiffness_nm_per_rad.unwrap_or(n.fin.pitch_spring_nm_per_rad);
             if k != 0.0 && n.hinge_grid.is_none() {
                 return Err(SystemError::Modal(format!(
-                    "{}: a hinge spring of {k} N·m/rad needs structure.nastran.hinge_grid (the grid whose R2 is the fin's pitch)",
+                    "{}: a hinge spring of {k} N·m/rad needs structure.nastran.hinge_grid (the grid whose R2 is the fin's pitch) or hinge_grids (a hinge line through two grids)",
                     model.file.display()
                 )));
             }
