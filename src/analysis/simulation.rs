@@ -128,11 +128,9 @@ pub fn simulate_model(model: &Model, r: &SimulateRequest) -> Result<SimulateRepo
         ))
     })?;
     let dc = r.dc_percent.unwrap_or(100.0 * spec.duty_cycle);
-    let duration = r.duration_s.unwrap_or(if r.friction {
-        model.analysis.friction_duration_s
-    } else {
-        model.analysis.duration_s
-    });
+    let duration = r
+        .duration_s
+        .unwrap_or(model.analysis.duration_for(r.friction));
     let dt = r.time_step_s.unwrap_or(model.analysis.time_step_s);
     time_steps(duration, dt, (n.duration, n.dt)).map_err(refuse)?;
     let v = r.velocity_m_s;

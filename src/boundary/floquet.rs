@@ -477,13 +477,9 @@ fn orbit_analysis(
         Err(e) => return Err(e.into()),
     };
     let mut report = floquet_report(m.as_ref(), period)?;
-    // Held throughout: friction on, with a capacity (zero coefficients leave every step on
-    // the slip branch at a zero moment, the frictionless map), and no slipping piece.
-    let has_capacity = sys
-        .model
-        .actuator
-        .is_some_and(|a| a.friction_static > 0.0 || a.friction_dynamic > 0.0);
-    if simulation.friction && has_capacity && exact && slips.get() == 0 {
+    // Held throughout: friction on with a capacity (zero coefficients are the frictionless
+    // map, no piece counted as slipping) and no slipping piece.
+    if tangent_sim.friction_on() && exact && slips.get() == 0 {
         report = without_the_held_pitch(report)?;
     }
     Ok(FloquetPoint {

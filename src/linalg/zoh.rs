@@ -26,17 +26,13 @@ pub struct Discrete {
     pub dt_s: f64,
 }
 
-/// `Φ` and `Γ` of `x' = A x + B u` held over `dt_s` seconds, by the augmented exponential.
-pub fn discretize(a: &Mat<f64>, b: &Mat<f64>, dt_s: f64) -> Result<Discrete, LinalgError> {
-    discretize_ref(a.as_ref(), b.as_ref(), dt_s)
-}
-
-/// [`discretize`] on matrix views.
-pub fn discretize_ref(
+/// The sizes `(n, m)` of `x' = A x + B u` (`A` n × n, `B` n × m) and a finite step > 0, or
+/// the error of the first that fails.
+fn checked_system(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
     dt_s: f64,
-) -> Result<Discrete, LinalgError> {
+) -> Result<(usize, usize), LinalgError> {
     let n = a.nrows();
     if a.ncols() != n {
         return Err(LinalgError::NotSquare {
@@ -54,7 +50,21 @@ pub fn discretize_ref(
     if !(dt_s.is_finite() && dt_s > 0.0) {
         return Err(LinalgError::InvalidTimeStep(dt_s));
     }
-    let m = b.ncols();
+    Ok((n, b.ncols()))
+}
+
+/// `Φ` and `Γ` of `x' = A x + B u` held over `dt_s` seconds, by the augmented exponential.
+pub fn discretize(a: &Mat<f64>, b: &Mat<f64>, dt_s: f64) -> Result<Discrete, LinalgError> {
+    discretize_ref(a.as_ref(), b.as_ref(), dt_s)
+}
+
+/// [`discretize`] on matrix views.
+pub fn discretize_ref(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    dt_s: f64,
+) -> Result<Discrete, LinalgError> {
+    let (n, m) = checked_system(a, b, dt_s)?;
     let aug = Mat::from_fn(n + m, n + m, |i, j| match (i < n, j < n) {
         (true, true) => a[(i, j)] * dt_s,
         (true, false) => b[(i, j - n)] * dt_s,
@@ -98,24 +108,7 @@ pub fn discretize_first_order(
     b: MatRef<'_, f64>,
     dt_s: f64,
 ) -> Result<DiscreteFirstOrder, LinalgError> {
-    let n = a.nrows();
-    if a.ncols() != n {
-        return Err(LinalgError::NotSquare {
-            rows: n,
-            cols: a.ncols(),
-        });
-    }
-    if b.nrows() != n {
-        return Err(LinalgError::DimensionMismatch {
-            what: "rows of B",
-            expected: n,
-            got: b.nrows(),
-        });
-    }
-    if !(dt_s.is_finite() && dt_s > 0.0) {
-        return Err(LinalgError::InvalidTimeStep(dt_s));
-    }
-    let m = b.ncols();
+    let (n, m) = checked_system(a, b, dt_s)?;
     let size = n + 2 * m;
     let aug = Mat::from_fn(size, size, |i, j| {
         if i < n && j < n {

@@ -254,6 +254,15 @@ pub struct AnalysisSpec {
 }
 
 impl AnalysisSpec {
+    /// The length of a run, s: `friction_duration_s` with O-ring friction, else `duration_s`.
+    pub fn duration_for(&self, friction: bool) -> f64 {
+        if friction {
+            self.friction_duration_s
+        } else {
+            self.duration_s
+        }
+    }
+
     /// The velocity sweep: `velocity_points` equally spaced from min to max, m/s.
     pub fn velocities(&self) -> Vec<f64> {
         let (a, b, n) = (

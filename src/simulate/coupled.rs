@@ -330,7 +330,8 @@ impl CoupledSimulation {
         Ok(())
     }
 
-    fn friction_on(&self) -> bool {
+    /// Whether the run has O-ring friction: on, with a non-zero coefficient.
+    pub fn friction_on(&self) -> bool {
         let p = self.actuator.params();
         self.options.friction && (p.friction_static > 0.0 || p.friction_dynamic > 0.0)
     }

@@ -64,14 +64,9 @@ fn step(
     dc_percent: f64,
     friction: bool,
 ) -> Result<SimulationResult> {
-    let a = &sys.model.analysis;
     let options = SimulationOptions {
         friction,
-        duration_s: if friction {
-            a.friction_duration_s
-        } else {
-            a.duration_s
-        },
+        duration_s: sys.model.analysis.duration_for(friction),
         ..options_for_model(&sys.model)
     };
     simulate(sys, u, &DutyCommand::step(dc_percent / 100.0)?, options).with_context(|| {
