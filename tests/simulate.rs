@@ -461,3 +461,89 @@ fn report_cost_of_a_half_second_run() {
         r.diagnostics.gas_substeps as f64 / r.diagnostics.steps as f64
     );
 }
+
+/// A run of the boundary searches, ended once its state repeats over a PWM period
+/// (`SimulationOptions::stop_when_periodic`, src/simulate/periodic.rs), against the same run
+/// marched to its end: the stopped history is the full one's beginning to the bit; what the
+/// full run does after the stop repeats its last period to 1e-10 of the pitch (the claim the
+/// stop rests on, checked on the full run itself); and the class, the fitted decay and the
+/// settling time are the full run's. Runs that never become periodic (a fin on a slowly
+/// creeping stick-slip, a beating fin, a frictionless 2 s run still decaying) are not stopped
+/// and equal the full run to the bit.
+#[test]
+fn a_run_stopped_once_periodic_has_the_full_runs_class_and_its_rest_repeats_the_period() {
+    let period = 1.0 / system().model.actuator.unwrap().pwm_frequency_hz;
+    let case = |u: f64, dc: f64, friction: bool, duration: f64| {
+        let command = DutyCommand::step(dc).unwrap();
+        let o = SimulationOptions {
+            duration_s: duration,
+            friction,
+            ..base()
+        };
+        let full = simulate(system(), u, &command, o.clone()).unwrap();
+        let early = simulate(
+            system(),
+            u,
+            &command,
+            SimulationOptions {
+                stop_when_periodic: true,
+                ..o
+            },
+        )
+        .unwrap();
+        assert_eq!(full.diagnostics.periodic_from_s, None);
+        (full, early)
+    };
+    // Held by friction: DC 40 %, 700 m/s (its boundary is 851 m/s), and DC 20 %, 600 m/s.
+    for (u, dc) in [(700.0, 0.40), (600.0, 0.20)] {
+        let (full, early) = case(u, dc, true, 6.0);
+        let t_stop = early
+            .diagnostics
+            .periodic_from_s
+            .unwrap_or_else(|| panic!("{u} m/s DC {dc}: the held fin's run is not stopped"));
+        assert!(t_stop <= 5.0, "{u} m/s DC {dc}: stopped only at {t_stop} s");
+        let n = early.history.len();
+        assert_eq!(early.history.time_s[n - 1], t_stop);
+        assert_eq!(
+            early.history.fin_pitch_deg[..],
+            full.history.fin_pitch_deg[..n]
+        );
+        assert_eq!(
+            early.history.pressure_pa[0][..],
+            full.history.pressure_pa[0][..n]
+        );
+        let scale = full
+            .history
+            .fin_pitch_deg
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let p = (period / full.history.time_s[1]).round() as usize;
+        let after = (n - 1..full.history.len())
+            .map(|j| (full.history.fin_pitch_deg[j] - full.history.fin_pitch_deg[j - p]).abs())
+            .fold(0.0f64, f64::max);
+        assert!(
+            after <= 1e-10 * scale,
+            "{u} m/s DC {dc}: after the stop the full run's pitch residual reaches {after:e} deg"
+        );
+        let (a, b) = (&full.summary, &early.summary);
+        assert_eq!(a.response, Response::Converging);
+        assert_eq!(b.response, a.response);
+        assert_eq!(
+            b.classification.envelope_growth_per_cycle,
+            a.classification.envelope_growth_per_cycle
+        );
+        assert_eq!(b.settling_time_s, a.settling_time_s);
+        assert!((b.pitch_peak_to_peak_deg - a.pitch_peak_to_peak_deg).abs() <= 1e-10 * scale);
+    }
+    // Never periodic to round-off: identical to the full run.
+    for (u, dc, friction, duration) in [
+        (450.0, 0.55, true, 6.0),  // held, creeping by 1e-5 deg a cycle
+        (860.0, 0.40, true, 6.0),  // beating (friction boundary 851 m/s)
+        (500.0, 0.40, false, 2.0), // frictionless, converging
+    ] {
+        let (full, early) = case(u, dc, friction, duration);
+        assert_eq!(early.diagnostics.periodic_from_s, None, "{u} m/s DC {dc}");
+        assert_eq!(early.history.fin_pitch_deg, full.history.fin_pitch_deg);
+        assert_eq!(early.summary.response, full.summary.response);
+    }
+}

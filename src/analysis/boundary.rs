@@ -18,7 +18,7 @@ use crate::boundary::floquet::{
 };
 use crate::boundary::{
     BisectionProtocol, DampingBoundary, DampingOptions, PaperBoundary, PaperProtocol,
-    damping_boundary, paper_boundary, sweep_duty_cycles,
+    damping_boundary, paper_boundary, sweep_tasks,
 };
 use crate::limits::time_steps;
 use crate::model::Model;
@@ -843,60 +843,75 @@ impl BoundaryPlan {
             })?;
         let clock = std::time::Instant::now();
         let s = &self.search;
-        let mut rows = Vec::with_capacity(self.len());
-        let mut details = BoundaryDetails::default();
-        for &friction in &self.cases {
-            let finished = |d: f64| {
-                done.iter()
-                    .find(|r| r.friction == friction && r.dc_percent == d)
-                    .cloned()
-            };
-            // DC 0 first (one linear analysis), then the pulsed duty cycles in parallel.
-            let vented = (self.dc_percent.contains(&0.0) && finished(0.0).is_none()).then(|| {
-                let row = row_and_details(
-                    &sys,
-                    0.0,
-                    self.criterion,
-                    friction,
-                    s,
-                    self.names.friction_off,
-                )
-                .0;
-                on_row(&row);
-                row
-            });
-            let todo: Vec<f64> = self
-                .dc_percent
-                .iter()
-                .copied()
-                .filter(|&d| d != 0.0 && finished(d).is_none())
-                .collect();
-            let fractions: Vec<f64> = todo.iter().map(|d| d / 100.0).collect();
-            let computed = sweep_duty_cycles(
-                &fractions,
-                |dc| {
-                    Ok::<_, std::convert::Infallible>(row_and_details(
+        let finished = |friction: bool, d: f64| {
+            done.iter()
+                .find(|r| r.friction == friction && r.dc_percent == d)
+                .cloned()
+        };
+        // DC 0 first (one linear analysis per case), then the pulsed duty cycles of every case
+        // on one queue, the cases with friction (runs of `friction_duration_s`) first: the
+        // longest tasks first balance the cores ([`crate::boundary::sweep_tasks`]).
+        let vented: Vec<Option<BoundaryRow>> = self
+            .cases
+            .iter()
+            .map(|&friction| {
+                (self.dc_percent.contains(&0.0) && finished(friction, 0.0).is_none()).then(|| {
+                    let row = row_and_details(
                         &sys,
-                        100.0 * dc,
+                        0.0,
                         self.criterion,
                         friction,
                         s,
                         self.names.friction_off,
-                    ))
-                },
-                |r| {
-                    if let Ok((row, _)) = r {
-                        on_row(row);
-                    }
-                },
-            );
-            let mut fresh = computed.into_iter().flatten();
+                    )
+                    .0;
+                    on_row(&row);
+                    row
+                })
+            })
+            .collect();
+        let mut todo: Vec<(bool, f64)> = self
+            .cases
+            .iter()
+            .flat_map(|&friction| self.dc_percent.iter().map(move |&d| (friction, d)))
+            .filter(|&(friction, d)| d != 0.0 && finished(friction, d).is_none())
+            .collect();
+        // Stable: within a case the duty cycles keep their order.
+        todo.sort_by_key(|&(friction, _)| !friction);
+        let computed = sweep_tasks(
+            &todo,
+            |&(friction, d)| {
+                Ok::<_, std::convert::Infallible>(row_and_details(
+                    &sys,
+                    // The percentage through its fraction, as every pulsed row has it.
+                    100.0 * (d / 100.0),
+                    self.criterion,
+                    friction,
+                    s,
+                    self.names.friction_off,
+                ))
+            },
+            |r| {
+                if let Ok((row, _)) = r {
+                    on_row(row);
+                }
+            },
+        );
+        let mut fresh: Vec<Option<(BoundaryRow, BoundaryDetails)>> =
+            computed.into_iter().map(Result::ok).collect();
+        let mut rows = Vec::with_capacity(self.len());
+        let mut details = BoundaryDetails::default();
+        for (c, &friction) in self.cases.iter().enumerate() {
             for &d in &self.dc_percent {
-                match finished(d) {
+                match finished(friction, d) {
                     Some(r) => rows.push(r),
-                    None if d == 0.0 => rows.extend(vented.clone()),
+                    None if d == 0.0 => rows.extend(vented[c].clone()),
                     None => {
-                        if let Some((row, detail)) = fresh.next() {
+                        let i = todo
+                            .iter()
+                            .position(|&t| t == (friction, d))
+                            .expect("every pulsed row not resumed is a task");
+                        if let Some((row, detail)) = fresh[i].take() {
                             rows.push(row);
                             details.append(detail);
                         }

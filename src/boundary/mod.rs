@@ -27,7 +27,7 @@ pub use damping::{
     damping_boundary, perturbation_damping,
 };
 pub use paper::{PaperBoundary, PaperProtocol, ProtocolRun, paper_boundary};
-pub use sweep::sweep_duty_cycles;
+pub use sweep::{sweep_duty_cycles, sweep_tasks};
 
 /// A duty-cycle fraction as the percent a user typed (`0.55 → 55`, not `55.00000000000001`):
 /// rounded to 1e-9 %.

@@ -118,9 +118,14 @@ pub fn paper_boundary(
 ) -> Result<PaperBoundary, SimulationError> {
     check(p)?;
     let command = DutyCommand::step(dc).map_err(crate::simulate::SimulationError::from)?;
+    // Only the class is read: a run whose state has become periodic ends there.
+    let options = SimulationOptions {
+        stop_when_periodic: true,
+        ..p.simulation.clone()
+    };
     let mut runs = Vec::new();
     let mut one = |u: f64| -> Result<(Response, f64, Vec<f64>, Vec<f64>), SimulationError> {
-        let r = simulate(sys, u, &command, p.simulation.clone())?;
+        let r = simulate(sys, u, &command, options.clone())?;
         let c = &r.summary.classification;
         runs.push(ProtocolRun {
             velocity_m_s: u,

@@ -59,6 +59,7 @@ pub use tangent::{MODAL_MIN_STATES, TangentKernel, TangentRun};
 use super::SimulationError;
 use super::classify::{ClassifierOptions, Guard, GuardStop, classify};
 use super::history::TimeHistory;
+use super::periodic::PeriodicStop;
 use super::stepper::{StepLength, StructuralStepper};
 use super::summary::{SimulationSummary, summarize};
 use crate::pneumatic::cylinder::{pressure_pa, volume_m3};
@@ -91,6 +92,11 @@ pub struct SimulationOptions {
     pub initial_gas: Option<ActuatorState>,
     /// How the pneumatic moment is held over a step ([`MomentHold`]).
     pub hold: MomentHold,
+    /// End the run early once its state repeats over a PWM period to round-off
+    /// ([`super::periodic`]; the boundary searches of the paper's protocol, which only read the
+    /// class). The history then ends there ([`RunDiagnostics::periodic_from_s`]). Default off: a
+    /// simulation the user asked for runs its whole duration.
+    pub stop_when_periodic: bool,
 }
 
 /// How the pneumatic moment drives the exact structural step.
@@ -128,6 +134,7 @@ impl Default for SimulationOptions {
             initial_state: None,
             initial_gas: None,
             hold: MomentHold::Auto,
+            stop_when_periodic: false,
         }
     }
 }
@@ -173,6 +180,9 @@ pub struct RunDiagnostics {
     pub mass_balance_error_kg: [f64; 2],
     /// Per cylinder: total mass filled, kg (the scale of the error above).
     pub mass_filled_kg: [f64; 2],
+    /// With [`SimulationOptions::stop_when_periodic`], the time at which the run ended because
+    /// its state had become periodic (the rest of the run would repeat its last PWM period), s.
+    pub periodic_from_s: Option<f64>,
 }
 
 /// A finished simulation.
@@ -629,6 +639,17 @@ impl CoupledSimulation {
             max_corrector_change_rad: 0.0,
             mass_balance_error_kg: [0.0; 2],
             mass_filled_kg: [0.0; 2],
+            periodic_from_s: None,
+        };
+        let mut periodic = if self.options.stop_when_periodic {
+            PeriodicStop::new(
+                self.actuator.params().pwm_period_s(),
+                dt,
+                n2,
+                self.options.classifier.window_start_s,
+            )
+        } else {
+            None
         };
         let mut guess = self.actuator.pressure_moment_nm(&gas, th0)?;
         // The first-order hold: the previous piece's moment slope, N·m/s (its predictor).
@@ -759,6 +780,13 @@ impl CoupledSimulation {
                     break;
                 }
                 Err(e) => return Err(e.into()),
+            }
+            if at_stop.is_none()
+                && let Some(p) = periodic.as_mut()
+                && p.at_step(k, &x, &gas, &hist.fin_pitch_deg)
+            {
+                diag.periodic_from_s = Some(t1);
+                break;
             }
         }
         let guard = stop.guard().map(|guard| GuardStop {

@@ -11,6 +11,8 @@
 //! * [`classify`] — converging / beating / diverging / static limit / stroke limit from the
 //!   envelope of `θ(t) − θ(t − T_p)`.
 //! * [`summary`] — the last PWM cycle's saw tooth, pressures and `P/V`.
+//! * [`periodic`] — the early end of a run whose state repeats over a PWM period (boundary
+//!   searches).
 //!
 //! A `[structure.modal]` with tabulated `Q(ik)` runs the same way on its Roger lag-state state
 //! space ([`AeroelasticSystem::time_state_space`]); its pitch row is `hinge_pitch`
@@ -33,6 +35,7 @@ pub mod coupled;
 pub mod frequency;
 pub mod history;
 pub mod oscillations;
+pub mod periodic;
 pub mod stepper;
 pub mod summary;
 
