@@ -346,6 +346,40 @@ impl CoupledSimulation {
         self.options.friction && (p.friction_static > 0.0 || p.friction_dynamic > 0.0)
     }
 
+    /// The friction moment of the model's law at rest (Eq 16) for capacity `cap`, the
+    /// end-of-piece pitch rate without friction `rate` and its sensitivity `s` to a held
+    /// moment; `om0` is the start rate (the explicit sign law's).
+    #[inline(always)]
+    fn friction_law_moment(&self, cap: f64, rate: f64, s: f64, om0: f64) -> f64 {
+        match self.options.pneumatic.friction_law {
+            FrictionLaw::Stick => implicit_coulomb_moment(cap, rate, s),
+            FrictionLaw::Regularized => implicit_regularized_moment(
+                cap,
+                rate,
+                s,
+                self.actuator.params().friction_velocity_scale_rad_s,
+            ),
+            FrictionLaw::Sign => explicit_sign_moment(cap, om0),
+        }
+    }
+
+    /// The corrector's friction capacity: the mean of the start's and of the capacity at the
+    /// end gas state and pitch `end_pitch_rad`.
+    #[inline(always)]
+    fn corrector_capacity_nm(
+        &self,
+        gas: &ActuatorState,
+        end_pitch_rad: f64,
+        cap_start: f64,
+    ) -> Result<f64, PneumaticError> {
+        let pressure_end_pa = self.actuator.pressures_pa(gas, end_pitch_rad)?;
+        Ok(0.5
+            * (cap_start
+                + self
+                    .actuator
+                    .friction_capacity_from_pressures(pressure_end_pa)))
+    }
+
     /// One piece `[t, t + τ]` from `x` with pitch and rate `start` (result in `w.next`); the gas
     /// state advances. `window` holds the actuator's next switch time after `t` and the valves
     /// until then.
@@ -378,17 +412,9 @@ impl CoupledSimulation {
         };
         let cap_start = cap;
         let mut m_p = moment_guess_nm;
-        let law = self.options.pneumatic.friction_law;
-        let scale = self.actuator.params().friction_velocity_scale_rad_s;
         let fr = |m_p: f64, cap: f64| {
             if friction && s > 0.0 {
-                match law {
-                    FrictionLaw::Stick => implicit_coulomb_moment(cap, free_rate + s * m_p, s),
-                    FrictionLaw::Regularized => {
-                        implicit_regularized_moment(cap, free_rate + s * m_p, s, scale)
-                    }
-                    FrictionLaw::Sign => explicit_sign_moment(cap, om0),
-                }
+                self.friction_law_moment(cap, free_rate + s * m_p, s, om0)
             } else {
                 0.0
             }
@@ -419,12 +445,7 @@ impl CoupledSimulation {
             substeps += rep.substeps;
             m_p = rep.hinge_moment_mean_nm;
             if friction {
-                let pressure_end_pa = self.actuator.pressures_pa(gas, end.0)?;
-                cap = 0.5
-                    * (cap_start
-                        + self
-                            .actuator
-                            .friction_capacity_from_pressures(pressure_end_pa));
+                cap = self.corrector_capacity_nm(gas, end.0, cap_start)?;
             }
             m_f = fr(m_p, cap);
             let before = end.0;
@@ -482,16 +503,9 @@ impl CoupledSimulation {
         };
         let cap_start = cap;
         let mut m1 = m0 + slope * tau;
-        let law = self.options.pneumatic.friction_law;
-        let scale = self.actuator.params().friction_velocity_scale_rad_s;
         let fr = |m1: f64, cap: f64| {
             if friction && s > 0.0 {
-                let v = free_rate + s0 * m0 + s1 * m1;
-                match law {
-                    FrictionLaw::Stick => implicit_coulomb_moment(cap, v, s),
-                    FrictionLaw::Regularized => implicit_regularized_moment(cap, v, s, scale),
-                    FrictionLaw::Sign => explicit_sign_moment(cap, om0),
-                }
+                self.friction_law_moment(cap, free_rate + s0 * m0 + s1 * m1, s, om0)
             } else {
                 0.0
             }
@@ -519,12 +533,7 @@ impl CoupledSimulation {
             substeps += rep.substeps;
             m1 = self.actuator.pressure_moment_nm(gas, end.0)?;
             if friction {
-                let pressure_end_pa = self.actuator.pressures_pa(gas, end.0)?;
-                cap = 0.5
-                    * (cap_start
-                        + self
-                            .actuator
-                            .friction_capacity_from_pressures(pressure_end_pa));
+                cap = self.corrector_capacity_nm(gas, end.0, cap_start)?;
             }
             m_f = fr(m1, cap);
             let before = end.0;
