@@ -213,3 +213,60 @@ fn a_ramp_schedule_ends_in_the_step_response_periodic_state() {
     ]);
     assert!(e.contains("increase"), "{e}");
 }
+
+/// `[analysis] moment_hold` reaches the time marching: on the shipped fin (its Δt = 1e-4 s
+/// within the highest mode's limit) "auto" is the zero-order hold to the bit and
+/// "first_order" the first-order hold, which differs from it by the hold's error only (both
+/// second order: 4.5e-4° and 3.3e-4° from a fine reference at this step, docs/theory.md §12);
+/// at Δt = 1.5e-4 s, past the zero-order hold's limit (0.2 of the 1512 Hz mode's period,
+/// 1.32e-4 s) but within the first-order hold's (0.2 of the 1222 Hz mode's, the highest of the
+/// actuator's band, 1.64e-4 s), "zero_order" is refused naming the limit, and "auto" runs the
+/// first-order hold.
+#[test]
+fn the_moment_hold_of_the_model_file_is_the_one_the_simulation_uses() {
+    let with = |tag: &str, extra: &str| {
+        edited_example(
+            tag,
+            "friction_duration_s = 6.0",
+            &format!("friction_duration_s = 6.0\n{extra}"),
+        )
+    };
+    let pitch = |model: &str, dt: &str| {
+        let v = json(&[
+            "simulate",
+            model,
+            "--velocity",
+            "500",
+            "--dc",
+            "40",
+            "--dt",
+            dt,
+            "--json",
+        ]);
+        v["pitch_peak_to_peak_deg"].as_f64().unwrap()
+    };
+    let shipped = pitch(&example("clamped_fin.toml"), "1e-4");
+    let zero = pitch(&with("hold_zero", "moment_hold = \"zero_order\""), "1e-4");
+    let first = pitch(&with("hold_first", "moment_hold = \"first_order\""), "1e-4");
+    assert_eq!(zero, shipped);
+    assert!(
+        first != zero && (first - zero).abs() < 1e-3,
+        "{first} {zero}"
+    );
+    let e = failure(&[
+        "simulate",
+        &with("hold_zero_big", "moment_hold = \"zero_order\""),
+        "--velocity",
+        "500",
+        "--dt",
+        "1.5e-4",
+    ]);
+    assert!(e.contains("mode 5") && e.contains("Δt ≤ 1.32"), "{e}");
+    let auto = pitch(&example("clamped_fin.toml"), "1.5e-4");
+    let first_big = pitch(
+        &with("hold_first_big", "moment_hold = \"first_order\""),
+        "1.5e-4",
+    );
+    assert_eq!(auto, first_big);
+    assert!((auto - shipped).abs() < 0.05 * shipped, "{auto} {shipped}");
+}

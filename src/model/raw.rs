@@ -369,6 +369,7 @@ pub struct RawAnalysis {
     pub duration_s: Option<f64>,
     pub friction_duration_s: Option<f64>,
     pub pitch_limit_deg: Option<f64>,
+    pub moment_hold: Option<String>,
 }
 
 fn one() -> f64 {

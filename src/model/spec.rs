@@ -238,6 +238,43 @@ impl Model {
 /// The default divergence guard on |θ|, deg (`[analysis] pitch_limit_deg`).
 pub const DEFAULT_PITCH_LIMIT_DEG: f64 = 20.0;
 
+/// How the pneumatic moment drives the exact structural step of the time simulation
+/// (`[analysis] moment_hold`: "auto", "zero_order" or "first_order"; docs/theory.md §12).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MomentHold {
+    /// [`Self::Zero`] where Δt is within the highest mode's step limit
+    /// ([`crate::simulate::max_time_step_s`]; today's scheme, bit for bit), [`Self::FirstOrder`]
+    /// where Δt exceeds it (within the actuator's limit,
+    /// [`crate::simulate::first_order_time_step_s`]). Resolved by [`crate::simulate::setup`];
+    /// [`crate::simulate::CoupledSimulation::from_parts`], which knows no modes, takes it as
+    /// [`Self::Zero`].
+    #[default]
+    Auto,
+    /// The step-mean moment held constant (zero-order hold, [`crate::simulate::coupled`]).
+    Zero,
+    /// The moment linear over the step between its values at the step's ends
+    /// (docs/theory.md, "First-order hold of the pneumatic moment").
+    FirstOrder,
+}
+
+impl MomentHold {
+    /// The model file's word for the hold.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Auto => "auto",
+            Self::Zero => "zero_order",
+            Self::FirstOrder => "first_order",
+        }
+    }
+
+    /// The hold a model file's word names.
+    pub fn from_name(word: &str) -> Option<Self> {
+        [Self::Auto, Self::Zero, Self::FirstOrder]
+            .into_iter()
+            .find(|h| h.name() == word)
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AnalysisSpec {
     pub velocity_min_m_s: f64,
@@ -251,6 +288,8 @@ pub struct AnalysisSpec {
     pub friction_duration_s: f64,
     /// Divergence guard of the time simulation on |θ|, deg (default 20).
     pub pitch_limit_deg: f64,
+    /// The hold of the pneumatic moment over a step (default [`MomentHold::Auto`]).
+    pub moment_hold: MomentHold,
 }
 
 impl AnalysisSpec {

@@ -1993,6 +1993,17 @@ impl Checker {
             duration_s,
             friction_duration_s,
             pitch_limit_deg,
+            moment_hold: match a.moment_hold.as_deref() {
+                None => MomentHold::Auto,
+                Some(word) => MomentHold::from_name(word).ok_or_else(|| {
+                    self.out_of_range(
+                        &k("moment_hold"),
+                        format!("\"{word}\""),
+                        "\"auto\" (the zero-order hold within the highest mode's step limit, the \
+                         first-order hold beyond it; the default), \"zero_order\" or \"first_order\"",
+                    )
+                })?,
+            },
         })
     }
 }
@@ -2505,6 +2516,40 @@ mod tests {
         let e = message("friction_duration_s = 6.0", "friction_duration_s = -1");
         assert!(
             e.contains("analysis.friction_duration_s") && e.contains("> 0"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn the_moment_hold_is_one_of_three_words() {
+        assert_eq!(
+            parse(EXAMPLE, Path::new("fin.toml"))
+                .unwrap()
+                .analysis
+                .moment_hold,
+            MomentHold::Auto
+        );
+        for (word, hold) in [
+            ("auto", MomentHold::Auto),
+            ("zero_order", MomentHold::Zero),
+            ("first_order", MomentHold::FirstOrder),
+        ] {
+            let m = with(
+                "friction_duration_s = 6.0",
+                &format!("friction_duration_s = 6.0\nmoment_hold = \"{word}\""),
+            )
+            .unwrap();
+            assert_eq!(m.analysis.moment_hold, hold);
+            assert_eq!(hold.name(), word);
+        }
+        let e = message(
+            "friction_duration_s = 6.0",
+            "friction_duration_s = 6.0\nmoment_hold = \"linear\"",
+        );
+        assert!(
+            e.contains("analysis.moment_hold")
+                && e.contains("\"linear\"")
+                && e.contains("\"zero_order\" or \"first_order\""),
             "{e}"
         );
     }

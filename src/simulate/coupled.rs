@@ -99,22 +99,9 @@ pub struct SimulationOptions {
     pub stop_when_periodic: bool,
 }
 
-/// How the pneumatic moment drives the exact structural step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum MomentHold {
-    /// [`Self::Zero`] where Δt is within the highest mode's step limit
-    /// ([`crate::simulate::max_time_step_s`]; today's scheme, bit for bit), [`Self::FirstOrder`]
-    /// where Δt exceeds it (within the actuator's limit,
-    /// [`crate::simulate::first_order_time_step_s`]). Resolved by [`crate::simulate::setup`];
-    /// [`CoupledSimulation::from_parts`], which knows no modes, takes it as [`Self::Zero`].
-    #[default]
-    Auto,
-    /// The step-mean moment held constant (zero-order hold, module doc).
-    Zero,
-    /// The moment linear over the step between its values at the step's ends
-    /// (docs/theory.md, "First-order hold of the pneumatic moment").
-    FirstOrder,
-}
+/// How the pneumatic moment drives the exact structural step (the model's `[analysis]
+/// moment_hold`; defined with the model, whose file names it).
+pub use crate::model::MomentHold;
 
 /// PWM cycles a run goes on past the pitch guard, to classify it (see [`CoupledSimulation::run`]).
 const SHADOW_CYCLES: f64 = 4.0;

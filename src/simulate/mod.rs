@@ -252,8 +252,8 @@ pub fn actuator_frequency_hz(spec: &ActuatorSpec, ss: &StateSpace) -> Option<f64
     (w2 > 0.0 && w2.is_finite()).then(|| w2.sqrt() / (2.0 * std::f64::consts::PI))
 }
 
-/// The simulation options a model file asks for: its `[analysis]` time step and duration and
-/// its `[actuator]` pneumatic options (polytropic gas, laminar band, dead volume, valve delays,
+/// The simulation options a model file asks for: its `[analysis]` time step, duration and
+/// moment hold and its `[actuator]` pneumatic options (polytropic gas, laminar band, dead volume, valve delays,
 /// supply bottle, leakage, backflow); everything else at its default (no friction).
 pub fn options_for_model(model: &Model) -> SimulationOptions {
     SimulationOptions {
@@ -261,6 +261,7 @@ pub fn options_for_model(model: &Model) -> SimulationOptions {
         duration_s: model.analysis.duration_s,
         pitch_limit_rad: model.analysis.pitch_limit_deg.to_radians(),
         pneumatic: model.actuator.map_or_else(Default::default, |a| a.options),
+        hold: model.analysis.moment_hold,
         ..SimulationOptions::default()
     }
 }

@@ -1,4 +1,5 @@
-//! The early end of a run whose response has become periodic ([`SimulationOptions::stop_when_periodic`]).
+//! The early end of a run whose response has become periodic
+//! ([`super::SimulationOptions::stop_when_periodic`]).
 //!
 //! With a constant duty cycle the PWM drive is periodic from `t = 0`, so the coupled system
 //! (Eq 9-16) is a periodic map over one PWM period `T_p` (the one-cycle map of the Floquet
