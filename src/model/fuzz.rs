@@ -11,6 +11,7 @@ use std::path::Path;
 
 use super::spec::{Model, StructureSpec};
 use crate::limits::*;
+use crate::structure::body::BodySections;
 
 /// The name the fuzzed text is given in messages.
 pub const FUZZ_FILE: &str = "fuzz.toml";
@@ -98,7 +99,14 @@ fn check_accepted(m: &Model) {
                     .as_ref()
                     .map_or(0, |f| f.fin.mesh_span * f.fin.mesh_chord);
             within(fins, MAX_MESH_ELEMENTS);
-            within(s.body.n_elements, crate::limits::MAX_BODY_ELEMENTS);
+            let elements = match &s.body.sections {
+                BodySections::Stations { n_elements, .. } => *n_elements,
+                BodySections::Elements(e) => e.bending_stiffness_n_m2.len(),
+            };
+            within(elements, crate::limits::MAX_BODY_ELEMENTS);
+            for x in s.body.nodes(&[]) {
+                assert!((0.0..=s.body.length_m * (1.0 + 1e-6)).contains(&x), "{x}");
+            }
         }
     }
     within(m.aero.panels_span * m.aero.panels_chord, MAX_PANELS);

@@ -65,28 +65,8 @@ pub fn shell_fin(
     keys: &DeckFinKeys,
 ) -> Result<(ShellFin, Option<String>), String> {
     deck.check_references().map_err(|e| e.to_string())?;
-    // Factors of the deck's units into SI: in-lbf-s masses are WTMASS times lbf·s²/in.
-    let wtmass = match (deck.wtmass, keys.units) {
-        (None, _) => 1.0,
-        (Some((1.0, _)), Units::Si) => 1.0,
-        (Some((w, at)), Units::Si) => {
-            return Err(format!(
-                "{}: PARAM WTMASS = {w}: the deck's masses and densities are read as SI kilograms (allowed: WTMASS 1 or absent, the deck in SI; or structure.nastran.units = \"in_lbf_s\", where WTMASS scales the masses as in Nastran)",
-                deck.place(at)
-            ));
-        }
-        (Some((w, at)), Units::InLbfS) => {
-            if !(w.is_finite() && w > 0.0) {
-                return Err(format!(
-                    "{}: PARAM WTMASS = {w}: allowed is a factor > 0",
-                    deck.place(at)
-                ));
-            }
-            w
-        }
-    };
+    let mass = mass_unit(deck, keys.units, "structure.nastran.units")?;
     let length = keys.units.length();
-    let mass = keys.units.mass() * wtmass;
     let stress = keys.units.force() / (length * length);
     let si = |p: PlateSection| PlateSection {
         young_pa: p.young_pa * stress,
@@ -467,10 +447,12 @@ pub fn shell_fin(
             fix(*g, comps, s.at, "SPC", s.sid)?;
         }
     }
-    let unused = deck.grids.len() - used.len();
+    // The hinge line's second grid is used (it places the line) though no element may hold it.
+    let line_grid_only = keys.hinge_line_grid.is_some_and(|b| !used.contains(&b));
+    let unused = deck.grids.len() - used.len() - usize::from(line_grid_only);
     if unused > 0 {
         notes.push(format!(
-            "{unused} GRID(s) on no CQUAD4, CTRIA3, CONM2, CELAS2 or RBE2 left out"
+            "{unused} GRID(s) on no CQUAD4, CTRIA3, CONM2, CELAS2 or RBE2, nor on the hinge line, left out"
         ));
     }
     // The aerodynamic planform on the plates.
@@ -506,15 +488,7 @@ pub fn shell_fin(
             ));
         }
     }
-    let mut warning = deck.warning();
-    if !notes.is_empty() {
-        let n = notes.join("; ");
-        warning = Some(match warning {
-            Some(w) => format!("{w}; {n}"),
-            None => n,
-        });
-    }
-    let warning = warning.map(|w| format!("{}: {w}", path.display()));
+    let warning = deck_warning(path, deck, &notes);
     Ok((
         ShellFin {
             grids: used.iter().map(|&g| xy(g)).collect(),
@@ -540,6 +514,59 @@ pub fn shell_fin(
         },
         warning,
     ))
+}
+
+/// The factor of the deck's masses into kilograms: its unit system's mass unit times `PARAM,
+/// WTMASS` (Nastran multiplies every mass and density by it); `key` is the model key of the
+/// unit system, named in the refusals.
+pub(crate) fn mass_unit(deck: &BulkDeck, units: Units, key: &str) -> Result<f64, String> {
+    let wtmass = match (deck.wtmass, units) {
+        (None, _) => 1.0,
+        (Some((1.0, _)), Units::Si) => 1.0,
+        (Some((w, at)), Units::Si) => {
+            return Err(format!(
+                "{}: PARAM WTMASS = {w}: the deck's masses and densities are read as SI kilograms (allowed: WTMASS 1 or absent, the deck in SI; or {key} = \"in_lbf_s\", where WTMASS scales the masses as in Nastran)",
+                deck.place(at)
+            ));
+        }
+        (Some((w, at)), Units::InLbfS) => {
+            if !(w.is_finite() && w > 0.0) {
+                return Err(format!(
+                    "{}: PARAM WTMASS = {w}: allowed is a factor > 0",
+                    deck.place(at)
+                ));
+            }
+            w
+        }
+    };
+    Ok(units.mass() * wtmass)
+}
+
+/// The deck's one warning: the cards it did not read ([`BulkDeck::warning`]) and `notes`,
+/// prefixed with the deck's path; `None` if there is nothing to say.
+pub(crate) fn deck_warning(path: &Path, deck: &BulkDeck, notes: &[String]) -> Option<String> {
+    let mut warning = deck.warning();
+    if !notes.is_empty() {
+        let n = notes.join("; ");
+        warning = Some(match warning {
+            Some(w) => format!("{w}; {n}"),
+            None => n,
+        });
+    }
+    warning.map(|w| format!("{}: {w}", path.display()))
+}
+
+/// `(E, G, ν)` of a MAT1 with a usable E and ν (E > 0, −1 < ν < 0.5).
+pub(crate) fn mat1_elastic(deck: &BulkDeck, mid: u32) -> Result<(f64, f64, f64), String> {
+    let m = &deck.mat1[&mid];
+    let fail = |msg: String| format!("{}: MAT1 {mid}: {msg}", deck.place(m.at));
+    if !(m.e.is_finite() && m.e > 0.0) {
+        return Err(fail(format!("E = {}: allowed is a modulus > 0", m.e)));
+    }
+    if !(m.nu.is_finite() && m.nu > -1.0 && m.nu < 0.5) {
+        return Err(fail(format!("NU = {}: allowed is -1 < NU < 0.5", m.nu)));
+    }
+    Ok((m.e, m.g, m.nu))
 }
 
 /// The unit direction, outboard (`e_y > 0`), of the hinge line from grid `a` to grid `b`:
@@ -656,12 +683,7 @@ fn pshell_section(deck: &BulkDeck, pid: u32) -> Result<PlateSection, String> {
 fn mat1_checked(deck: &BulkDeck, mid: u32) -> Result<(f64, f64, f64), String> {
     let m = &deck.mat1[&mid];
     let fail = |msg: String| format!("{}: MAT1 {mid}: {msg}", deck.place(m.at));
-    if !(m.e.is_finite() && m.e > 0.0) {
-        return Err(fail(format!("E = {}: allowed is a modulus > 0", m.e)));
-    }
-    if !(m.nu.is_finite() && m.nu > -1.0 && m.nu < 0.5) {
-        return Err(fail(format!("NU = {}: allowed is -1 < NU < 0.5", m.nu)));
-    }
+    mat1_elastic(deck, mid)?;
     let g = m.e / (2.0 * (1.0 + m.nu));
     if (m.g - g).abs() > 1e-9 * g {
         return Err(fail(format!(

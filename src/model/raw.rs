@@ -99,12 +99,21 @@ pub struct RawBody {
     pub nose_length_m: f64,
     /// "tangent_ogive" (default) or "cone".
     pub nose_shape: Option<String>,
-    /// Property stations from the nose tip, m (increasing, 0 to `length_m`).
-    pub stations_m: Vec<f64>,
-    pub bending_stiffness_n_m2: Vec<f64>,
-    pub mass_per_length_kg_m: Vec<f64>,
+    /// Property stations from the nose tip, m (increasing, 0 to `length_m`); not with `deck`.
+    pub stations_m: Option<Vec<f64>>,
+    pub bending_stiffness_n_m2: Option<Vec<f64>>,
+    pub mass_per_length_kg_m: Option<Vec<f64>>,
     /// Beam elements of the uniform grid (default 40).
     pub elements: Option<usize>,
+    /// The body beam as a bulk-data deck (CBAR / CBEAM, PBAR / PBARL / PBEAM, MAT1, CONM2),
+    /// relative to the model file, instead of the station table and `[[structure.missile.masses]]`.
+    pub deck: Option<String>,
+    /// The deck's unit system: "si" (default) or "in_lbf_s".
+    pub units: Option<String>,
+    /// The deck's grid at the nose tip (default: the body grid of least basic X).
+    pub nose_grid: Option<i64>,
+    /// The basic direction of the pitch plane's up (w), normal to the axis (default [0, 0, 1]).
+    pub up: Option<Vec<f64>>,
     /// Slender-body dummy panels along the nose (default 8), Gauss points each (default 2).
     pub nose_panels: Option<usize>,
 }

@@ -129,6 +129,8 @@ pub struct MissileSpec {
     pub actuator_backup_station_m: f64,
     pub modes: usize,
     pub damping_ratio: f64,
+    /// A body deck's cards and grids not read, in one message (printed once by the CLI).
+    pub warning: Option<String>,
 }
 
 /// A fin given as a Nastran bulk-data deck (`[structure.nastran]`): the deck's plates, masses,
@@ -230,6 +232,7 @@ impl Model {
     pub fn warnings(&self) -> Vec<String> {
         match &self.structure {
             StructureSpec::Nastran(n) => n.warning.iter().cloned().collect(),
+            StructureSpec::Missile(m) => m.warning.iter().cloned().collect(),
             _ => Vec::new(),
         }
     }

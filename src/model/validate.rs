@@ -1429,8 +1429,155 @@ impl Checker {
         })
     }
 
+    /// `[structure.missile.body]`'s station table (EI and mass per length, linear between the
+    /// stations) and its uniform grid.
+    fn body_table(
+        &self,
+        b: &RawBody,
+        length: f64,
+    ) -> Result<crate::structure::body::BodySections, ModelError> {
+        let kb = |s: &str| format!("structure.missile.body.{s}");
+        let need = |key: &str, v: &Option<Vec<f64>>| -> Result<Vec<f64>, ModelError> {
+            v.clone().ok_or_else(|| ModelError::Missing {
+                file: self.file.clone(),
+                key: kb(key),
+                why: "the body beam is a station table (stations_m, bending_stiffness_n_m2, mass_per_length_kg_m) or a bulk-data deck (deck = \"FILE.bdf\")".into(),
+            })
+        };
+        let stations = need("stations_m", &b.stations_m)?;
+        let bending = need("bending_stiffness_n_m2", &b.bending_stiffness_n_m2)?;
+        let mass = need("mass_per_length_kg_m", &b.mass_per_length_kg_m)?;
+        let n_st = stations.len();
+        if !(2..=MAX_BODY_STATIONS).contains(&n_st) {
+            return Err(self.out_of_range(
+                &kb("stations_m"),
+                format!("{n_st} stations"),
+                &format!(
+                    "2 to {MAX_BODY_STATIONS} stations, the first 0 and the last the body length"
+                ),
+            ));
+        }
+        for (i, w) in stations.windows(2).enumerate() {
+            if !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0]) {
+                return Err(self.out_of_range(
+                    &format!("{}[{}]", kb("stations_m"), i + 1),
+                    w[1],
+                    "stations increasing from 0 to the body length",
+                ));
+            }
+        }
+        let (first, last) = (stations[0], stations[n_st - 1]);
+        if first != 0.0 || (last - length).abs() > 1e-9 * length {
+            return Err(self.out_of_range(
+                &kb("stations_m"),
+                format!("[{}, …, {}]", num(first), num(last)),
+                &format!("stations from 0 to the body length {}", num(length)),
+            ));
+        }
+        for (key, values) in [
+            ("bending_stiffness_n_m2", &bending),
+            ("mass_per_length_kg_m", &mass),
+        ] {
+            if values.len() != n_st {
+                return Err(self.out_of_range(
+                    &kb(key),
+                    format!("{} values", values.len()),
+                    &format!("one value per station ({n_st})"),
+                ));
+            }
+            for (i, &v) in values.iter().enumerate() {
+                self.positive(&format!("{}[{i}]", kb(key)), v)?;
+            }
+        }
+        let elements = self.count(
+            &kb("elements"),
+            b.elements.unwrap_or(40),
+            (4, MAX_BODY_ELEMENTS),
+            BODY_ELEMENTS_REASON,
+        )?;
+        Ok(crate::structure::body::BodySections::Stations {
+            stations_m: stations,
+            bending_stiffness_n_m2: bending,
+            mass_per_length_kg_m: mass,
+            n_elements: elements,
+        })
+    }
+
+    /// `[structure.missile.body] deck`: the keys checked, the deck read and its bars turned
+    /// into the body beam ([`super::nastran_body`]); a deck error names the key, the deck and
+    /// the card.
+    fn body_deck(
+        &self,
+        b: &RawBody,
+        file: &str,
+        length: f64,
+    ) -> Result<
+        (
+            PathBuf,
+            crate::nastran::bulk::BulkDeck,
+            super::nastran_body::DeckBody,
+        ),
+        ModelError,
+    > {
+        let key = "structure.missile.body";
+        let kb = |s: &str| format!("{key}.{s}");
+        let units = match b.units.as_deref() {
+            None | Some("si") => Units::Si,
+            Some("in_lbf_s") => Units::InLbfS,
+            Some(other) => {
+                return Err(self.out_of_range(
+                    &kb("units"),
+                    format!("\"{other}\""),
+                    "\"si\" (metres, kilograms, seconds; the default) or \"in_lbf_s\" (inches, pounds-force, seconds; masses in lbf·s²/in times PARAM WTMASS: the deck is converted to SI on input; the model file's keys stay SI)",
+                ));
+            }
+        };
+        let nose_grid = match b.nose_grid {
+            None => None,
+            Some(v) if (1..=u32::MAX as i64).contains(&v) => Some(v as u32),
+            Some(v) => {
+                return Err(self.out_of_range(
+                    &kb("nose_grid"),
+                    v,
+                    &format!("a Nastran grid id from 1 to {}", u32::MAX),
+                ));
+            }
+        };
+        let up = match b.up.as_deref() {
+            None => [0.0, 0.0, 1.0],
+            Some(&[x, y, z])
+                if [x, y, z].iter().all(|v| v.is_finite()) && (x, y, z) != (0.0, 0.0, 0.0) =>
+            {
+                [x, y, z]
+            }
+            Some(other) => {
+                return Err(self.out_of_range(
+                    &kb("up"),
+                    format!("{other:?}"),
+                    "three finite numbers [X, Y, Z], not all 0: the basic direction of the pitch plane's up, normal to the body axis",
+                ));
+            }
+        };
+        let path = self.relative(file);
+        let deck_error = |message: String| ModelError::Inconsistent {
+            file: self.file.clone(),
+            message: format!("{} = \"{file}\": {message}", kb("deck")),
+        };
+        let bulk = crate::nastran::bulk::read_bulk(&path).map_err(|e| deck_error(e.to_string()))?;
+        let keys = super::nastran_body::DeckBodyKeys {
+            units,
+            nose_grid,
+            up,
+            length_m: length,
+        };
+        let body = super::nastran_body::deck_body(&path, &bulk, &keys, key).map_err(deck_error)?;
+        Ok((path, bulk, body))
+    }
+
     fn missile(&self, m: RawMissile) -> Result<MissileSpec, ModelError> {
-        use crate::structure::body::{BodyBeam, LumpedMass, NoseShape};
+        use crate::structure::body::{
+            BodyBeam, BodySections, LumpedMass, NoseShape, SAME_NODE as BODY_SAME_NODE,
+        };
         let k = |s: &str| format!("structure.missile.{s}");
         let modes = self.count(&k("modes"), m.modes, (1, MAX_MODES), MODES_REASON)?;
         let damping_ratio = self.within(&k("damping_ratio"), m.damping_ratio, 0.0, 0.5)?;
@@ -1457,56 +1604,46 @@ impl Checker {
                 ));
             }
         };
-        let n_st = b.stations_m.len();
-        if !(2..=MAX_BODY_STATIONS).contains(&n_st) {
-            return Err(self.out_of_range(
-                &kb("stations_m"),
-                format!("{n_st} stations"),
-                &format!(
-                    "2 to {MAX_BODY_STATIONS} stations, the first 0 and the last the body length"
-                ),
-            ));
-        }
-        for (i, w) in b.stations_m.windows(2).enumerate() {
-            if !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0]) {
-                return Err(self.out_of_range(
-                    &format!("{}[{}]", kb("stations_m"), i + 1),
-                    w[1],
-                    "stations increasing from 0 to the body length",
-                ));
+        let nose_panels_key = kb("nose_panels");
+        let (sections, deck_body) = match &b.deck {
+            None => (self.body_table(b, length)?, None),
+            Some(file) => {
+                for (key, given) in [
+                    ("stations_m", b.stations_m.is_some()),
+                    ("bending_stiffness_n_m2", b.bending_stiffness_n_m2.is_some()),
+                    ("mass_per_length_kg_m", b.mass_per_length_kg_m.is_some()),
+                    ("elements", b.elements.is_some()),
+                ] {
+                    if given {
+                        return Err(ModelError::Inconsistent {
+                            file: self.file.clone(),
+                            message: format!(
+                                "{} and {} are both given: the deck's CBAR / CBEAM are the body beam (give the deck or the station table)",
+                                kb("deck"),
+                                kb(key)
+                            ),
+                        });
+                    }
+                }
+                if !m.masses.is_empty() {
+                    return Err(ModelError::Inconsistent {
+                        file: self.file.clone(),
+                        message: format!(
+                            "{} and [[{}]] are both given: a deck body's lumped masses are its CONM2s (give them in the deck)",
+                            kb("deck"),
+                            k("masses")
+                        ),
+                    });
+                }
+                let (path, bulk, body) = self.body_deck(b, file, length)?;
+                (
+                    BodySections::Elements(body.elements.clone()),
+                    Some((path, bulk, body)),
+                )
             }
-        }
-        let (first, last) = (b.stations_m[0], b.stations_m[n_st - 1]);
-        if first != 0.0 || (last - length).abs() > 1e-9 * length {
-            return Err(self.out_of_range(
-                &kb("stations_m"),
-                format!("[{}, …, {}]", num(first), num(last)),
-                &format!("stations from 0 to the body length {}", num(length)),
-            ));
-        }
-        for (key, values) in [
-            ("bending_stiffness_n_m2", &b.bending_stiffness_n_m2),
-            ("mass_per_length_kg_m", &b.mass_per_length_kg_m),
-        ] {
-            if values.len() != n_st {
-                return Err(self.out_of_range(
-                    &kb(key),
-                    format!("{} values", values.len()),
-                    &format!("one value per station ({n_st})"),
-                ));
-            }
-            for (i, &v) in values.iter().enumerate() {
-                self.positive(&format!("{}[{i}]", kb(key)), v)?;
-            }
-        }
-        let elements = self.count(
-            &kb("elements"),
-            b.elements.unwrap_or(40),
-            (4, MAX_BODY_ELEMENTS),
-            BODY_ELEMENTS_REASON,
-        )?;
+        };
         let nose_panels = self.count(
-            &kb("nose_panels"),
+            &nose_panels_key,
             b.nose_panels.unwrap_or(8),
             (1, MAX_PANELS_PER_SIDE),
             PANELS_REASON,
@@ -1639,17 +1776,48 @@ impl Checker {
             Some(x) => on_body("structure.missile.movable_fin.actuator_backup_station_m", x)?,
             None => hinge_station,
         };
+        let mut warning = None;
+        if let Some((path, bulk_deck, body)) = deck_body {
+            masses = body.masses;
+            let mut notes = body.notes;
+            // Attachments inside a deck element split it (the same prismatic beam).
+            let nodes = &body.elements.nodes_m;
+            let mut attachments = vec![
+                ("the movable fin's hinge", hinge_station),
+                ("the actuator backup", actuator_backup_station_m),
+            ];
+            if let Some(f) = &fixed_fin {
+                attachments.push((
+                    "the fixed fin's attachment (its root mid-chord)",
+                    f.root_leading_edge_station_m + 0.5 * f.fin.planform.root_chord_m,
+                ));
+            }
+            for (what, x) in attachments {
+                let i = nodes.partition_point(|&v| v < x);
+                let on_node = [i.checked_sub(1), Some(i)]
+                    .into_iter()
+                    .flatten()
+                    .filter_map(|j| nodes.get(j))
+                    .any(|&v| (v - x).abs() <= BODY_SAME_NODE * length);
+                if !on_node && (1..nodes.len()).contains(&i) {
+                    notes.push(format!(
+                        "{what} at station {} m lies between GRID {} and GRID {}: their element is split there",
+                        num(x),
+                        body.grid_ids[i - 1],
+                        body.grid_ids[i]
+                    ));
+                }
+            }
+            warning = super::nastran::deck_warning(&path, &bulk_deck, &notes);
+        }
         Ok(MissileSpec {
             body: BodyBeam {
                 length_m: length,
                 diameter_m: diameter,
                 nose_length_m: nose_length,
                 nose,
-                stations_m: b.stations_m.clone(),
-                bending_stiffness_n_m2: b.bending_stiffness_n_m2.clone(),
-                mass_per_length_kg_m: b.mass_per_length_kg_m.clone(),
+                sections,
                 masses,
-                n_elements: elements,
             },
             nose_panels,
             movable_fin,
@@ -1657,6 +1825,7 @@ impl Checker {
             actuator_backup_station_m,
             modes,
             damping_ratio,
+            warning,
         })
     }
 

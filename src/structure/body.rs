@@ -3,12 +3,16 @@
 //! aerodynamics integrates (the paper's "Full Missile Model", Fig 1b).
 //!
 //! x runs from the nose tip (x = 0) aft; w is positive up, so a nose-up body rotation is
-//! θ_b = −∂w/∂x. Bending stiffness `EI(x)` and mass per length `m(x)` are given at stations and
-//! interpolated linearly; each element takes its mid-point value. Lumped masses (motor,
-//! warhead, seeker, electronics) add `m` on a node's `w` and their pitch inertia on its slope
-//! DOF. The nodes are the union of a uniform grid of `n_elements` elements and every station
-//! the model names (property stations, lumped masses, fin attachments, the actuator backup),
-//! so an attachment is always a node.
+//! θ_b = −∂w/∂x. Bending stiffness `EI(x)` and mass per length `m(x)` are either given at
+//! stations and interpolated linearly, each element taking its mid-point value
+//! ([`BodySections::Stations`], the TOML body), or given element by element on the given nodes
+//! ([`BodySections::Elements`], a body from a bulk-data deck's CBAR / CBEAM,
+//! `model::nastran_body`). Lumped masses (motor, warhead, seeker, electronics) add `m` on a
+//! node's `w` and their pitch inertia on its slope DOF. The nodes are the union of the table's
+//! uniform grid of `n_elements` elements (or the deck's grids) and every station the model
+//! names (property stations, lumped masses, fin attachments, the actuator backup), so an
+//! attachment is always a node: a deck's element with an attachment inside it is split there
+//! into two of its own section (the same prismatic beam, one more node).
 
 use faer::Mat;
 
@@ -42,43 +46,98 @@ pub struct BodyBeam {
     pub diameter_m: f64,
     pub nose_length_m: f64,
     pub nose: NoseShape,
-    /// Property stations, increasing, the first 0 and the last `length_m`.
-    pub stations_m: Vec<f64>,
-    pub bending_stiffness_n_m2: Vec<f64>,
-    pub mass_per_length_kg_m: Vec<f64>,
+    /// The beam's bending stiffness and mass per length.
+    pub sections: BodySections,
     pub masses: Vec<LumpedMass>,
-    /// Elements of the uniform grid (more where stations fall between its nodes).
-    pub n_elements: usize,
+}
+
+/// Where the body beam's properties come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BodySections {
+    /// A station table (the TOML body): EI and m at stations, linear between.
+    Stations {
+        /// Property stations, increasing, the first 0 and the last `length_m`.
+        stations_m: Vec<f64>,
+        bending_stiffness_n_m2: Vec<f64>,
+        mass_per_length_kg_m: Vec<f64>,
+        /// Elements of the uniform grid (more where stations fall between its nodes).
+        n_elements: usize,
+    },
+    /// Prismatic elements between given nodes (a bulk-data deck).
+    Elements(BodyElements),
+}
+
+/// Prismatic beam elements between consecutive nodes: element `e` from `nodes_m[e]` to
+/// `nodes_m[e + 1]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyElements {
+    /// Node stations from the nose tip, increasing, m.
+    pub nodes_m: Vec<f64>,
+    /// Each element's bending stiffness in the pitch plane, N·m².
+    pub bending_stiffness_n_m2: Vec<f64>,
+    /// Each element's mass per length, kg/m.
+    pub mass_per_length_kg_m: Vec<f64>,
 }
 
 /// Two stations closer than this fraction of the body length are one node.
-const SAME_NODE: f64 = 1e-9;
+pub const SAME_NODE: f64 = 1e-9;
 
 impl BodyBeam {
-    /// Linear interpolation of a station table at x.
-    fn interpolate(&self, values: &[f64], x: f64) -> f64 {
-        let s = &self.stations_m;
-        let i = s.partition_point(|&v| v <= x).clamp(1, s.len() - 1);
-        let t = (x - s[i - 1]) / (s[i] - s[i - 1]);
-        values[i - 1] + t * (values[i] - values[i - 1])
+    /// `(EI, m)` at x: the table linearly interpolated, or the element holding x.
+    fn properties_at(&self, x: f64) -> (f64, f64) {
+        match &self.sections {
+            BodySections::Stations {
+                stations_m: s,
+                bending_stiffness_n_m2: ei,
+                mass_per_length_kg_m: m,
+                ..
+            } => {
+                let i = s.partition_point(|&v| v <= x).clamp(1, s.len() - 1);
+                let t = (x - s[i - 1]) / (s[i] - s[i - 1]);
+                let lerp = |v: &[f64]| v[i - 1] + t * (v[i] - v[i - 1]);
+                (lerp(ei), lerp(m))
+            }
+            BodySections::Elements(e) => {
+                let i = e
+                    .nodes_m
+                    .partition_point(|&v| v <= x)
+                    .clamp(1, e.nodes_m.len() - 1);
+                (
+                    e.bending_stiffness_n_m2[i - 1],
+                    e.mass_per_length_kg_m[i - 1],
+                )
+            }
+        }
     }
 
     /// Bending stiffness at x, N·m².
     pub fn bending_stiffness_at(&self, x_m: f64) -> f64 {
-        self.interpolate(&self.bending_stiffness_n_m2, x_m)
+        self.properties_at(x_m).0
     }
 
     /// Mass per length at x, kg/m.
     pub fn mass_per_length_at(&self, x_m: f64) -> f64 {
-        self.interpolate(&self.mass_per_length_kg_m, x_m)
+        self.properties_at(x_m).1
     }
 
-    /// Node stations: the uniform grid, the property stations, the lumped masses and `extra`.
+    /// Node stations: the uniform grid and the property stations (or the deck's nodes), the
+    /// lumped masses and `extra`.
     pub fn nodes(&self, extra: &[f64]) -> Vec<f64> {
         let l = self.length_m;
-        let ne = self.n_elements.max(1);
-        let mut x: Vec<f64> = (0..=ne).map(|i| l * i as f64 / ne as f64).collect();
-        x.extend(self.stations_m.iter().copied());
+        let mut x: Vec<f64> = match &self.sections {
+            BodySections::Stations {
+                stations_m,
+                n_elements,
+                ..
+            } => {
+                let ne = (*n_elements).max(1);
+                (0..=ne)
+                    .map(|i| l * i as f64 / ne as f64)
+                    .chain(stations_m.iter().copied())
+                    .collect()
+            }
+            BodySections::Elements(e) => e.nodes_m.clone(),
+        };
         x.extend(self.masses.iter().map(|m| m.station_m));
         x.extend(extra.iter().copied());
         x.sort_by(f64::total_cmp);
@@ -173,16 +232,18 @@ mod tests {
             diameter_m: 0.2,
             nose_length_m: 0.6,
             nose,
-            stations_m: vec![0.0, 1.0, 3.0],
-            bending_stiffness_n_m2: vec![1.0e5, 3.0e5, 3.0e5],
-            mass_per_length_kg_m: vec![10.0, 30.0, 20.0],
+            sections: BodySections::Stations {
+                stations_m: vec![0.0, 1.0, 3.0],
+                bending_stiffness_n_m2: vec![1.0e5, 3.0e5, 3.0e5],
+                mass_per_length_kg_m: vec![10.0, 30.0, 20.0],
+                n_elements: 10,
+            },
             masses: vec![LumpedMass {
                 name: "warhead".into(),
                 station_m: 1.234,
                 mass_kg: 5.0,
                 pitch_inertia_kg_m2: 0.1,
             }],
-            n_elements: 10,
         }
     }
 

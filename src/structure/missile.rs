@@ -127,11 +127,9 @@ struct Parts {
 }
 
 impl MissileStructure {
-    /// Assemble body and fins, attach them, and solve the lowest `n_modes` modes.
-    pub fn build(&self) -> Result<MissileModes, StructureError> {
-        non_negative("damping_ratio", self.damping_ratio)?;
-        non_negative("pitch_spring_nm_per_rad", self.pitch_spring_nm_per_rad)?;
-        non_negative("pitch_inertia_kg_m2", self.pitch_inertia_kg_m2)?;
+    /// Body stations of the movable fin's hinge and of the fixed fin's attachment (its root
+    /// mid-chord), m.
+    pub fn attachment_stations(&self) -> (f64, Option<f64>) {
         let mov = &self.movable;
         let hinge_x = mov.root_leading_edge_station_m
             + mov.fin.hinge_chord_fraction * mov.fin.planform.root_chord_m;
@@ -139,9 +137,26 @@ impl MissileStructure {
             .fixed
             .as_ref()
             .map(|f| f.root_leading_edge_station_m + 0.5 * f.fin.planform.root_chord_m);
+        (hinge_x, fixed_x)
+    }
+
+    /// The body beam's nodes: its own ([`BodyBeam::nodes`]) with the hinge, the actuator
+    /// backup and the fixed fin's attachment.
+    pub fn body_nodes(&self) -> Vec<f64> {
+        let (hinge_x, fixed_x) = self.attachment_stations();
         let mut extra = vec![hinge_x, self.actuator_backup_station_m];
         extra.extend(fixed_x);
-        let nodes = self.body.nodes(&extra);
+        self.body.nodes(&extra)
+    }
+
+    /// Assemble body and fins, attach them, and solve the lowest `n_modes` modes.
+    pub fn build(&self) -> Result<MissileModes, StructureError> {
+        non_negative("damping_ratio", self.damping_ratio)?;
+        non_negative("pitch_spring_nm_per_rad", self.pitch_spring_nm_per_rad)?;
+        non_negative("pitch_inertia_kg_m2", self.pitch_inertia_kg_m2)?;
+        let mov = &self.movable;
+        let (hinge_x, fixed_x) = self.attachment_stations();
+        let nodes = self.body_nodes();
         let (kb, mb) = self.body.matrices(&nodes, 0.5);
         let (mov_mesh, mov_sections, _) = mov.fin.mesh_sections()?;
         let (km, mm) = assemble_plate(&mov_mesh, &mov_sections)?;
@@ -462,7 +477,7 @@ impl MissileStructure {
 mod tests {
     use super::*;
     use crate::geometry::Planform;
-    use crate::structure::body::{LumpedMass, NoseShape};
+    use crate::structure::body::{BodySections, LumpedMass, NoseShape};
     use crate::structure::modal::ModeKind;
 
     fn fin(density_kg_m3: f64, hinge: f64) -> FinStructure {
@@ -503,11 +518,13 @@ mod tests {
             diameter_m: 0.2,
             nose_length_m: 0.5,
             nose: NoseShape::TangentOgive,
-            stations_m: vec![0.0, 3.0],
-            bending_stiffness_n_m2: vec![4e5, 4e5],
-            mass_per_length_kg_m: vec![30.0, 30.0],
+            sections: BodySections::Stations {
+                stations_m: vec![0.0, 3.0],
+                bending_stiffness_n_m2: vec![4e5, 4e5],
+                mass_per_length_kg_m: vec![30.0, 30.0],
+                n_elements: elements,
+            },
             masses: Vec::new(),
-            n_elements: elements,
         }
     }
 
