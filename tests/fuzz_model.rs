@@ -69,6 +69,10 @@ const TOKENS: &[&[u8]] = &[
     b"edges = [\"free\", \"free\", \"free\", \"free\", \"free\"]\n",
     b"q_table = \"/dev/zero\"\n",
     b"mesh_span = 512\n",
+    b"deck = \"examples/full_missile_body.bdf\"\n",
+    b"nose_grid = 0\n",
+    b"up = [0.0, 0.0, 0.0]\n",
+    b"units = \"in_lbf_s\"\n",
     b"\xff",
 ];
 

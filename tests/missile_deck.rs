@@ -267,3 +267,80 @@ fn the_shipped_deck_missile_is_the_toml_missile() {
         }
     }
 }
+
+/// The model keys of a deck body: the station table, `elements` or `[[masses]]` beside the
+/// deck, a missing table without a deck, a bad `units`, `up` or `nose_grid` are refused naming
+/// the key and what is allowed; an attachment between two grids splits their element, said in
+/// the warning; a deck error names the key, the deck and the card.
+#[test]
+fn deck_body_keys_are_checked() {
+    let dir = scratch("missile_deck_keys");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(
+        example("full_missile_body.bdf"),
+        dir.join("full_missile_body.bdf"),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(example("full_missile_deck.toml")).unwrap();
+    let deck_line = "deck = \"full_missile_body.bdf\"\n";
+    let model = |name: &str, t: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, t).unwrap();
+        load(&p)
+    };
+    let with = |extra: &str| text.replacen(deck_line, &format!("{deck_line}{extra}\n"), 1);
+    for (extra, want) in [
+        ("elements = 40", "structure.missile.body.elements"),
+        (
+            "stations_m = [0.0, 4.0]",
+            "structure.missile.body.stations_m",
+        ),
+        ("units = \"imperial\"", "\"in_lbf_s\""),
+        ("up = [0.0, 0.0, 0.0]", "structure.missile.body.up"),
+        ("up = [1.0, 0.0, 0.0]", "not normal to the body axis"),
+        ("nose_grid = 0", "structure.missile.body.nose_grid"),
+        ("nose_grid = 45", "nose_grid = 45 is not a grid of a CBAR"),
+    ] {
+        let err = model("bad.toml", &with(extra)).unwrap_err().to_string();
+        assert!(
+            err.contains("bad.toml") && err.contains(want),
+            "{extra}: {err}"
+        );
+    }
+    let masses = with("").replace(
+        "[structure.missile.movable_fin]",
+        "[[structure.missile.masses]]\nname = \"x\"\nstation_m = 1.0\nmass_kg = 1.0\n\n[structure.missile.movable_fin]",
+    );
+    let err = model("bad.toml", &masses).unwrap_err().to_string();
+    assert!(err.contains("CONM2"), "{err}");
+    let err = model("bad.toml", &text.replace(deck_line, ""))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("stations_m") && err.contains("deck"), "{err}");
+    // The canard moved 1 cm aft: its hinge falls between two grids.
+    let moved = text.replacen(
+        "root_leading_edge_station_m = 0.9\n",
+        "root_leading_edge_station_m = 0.91\n",
+        1,
+    );
+    let m = model("moved.toml", &moved).unwrap();
+    let w = m.warnings().join("; ");
+    assert!(
+        w.contains("the movable fin's hinge at station 0.9375 m lies between GRID")
+            && w.contains("split there"),
+        "{w}"
+    );
+    // A card error through the model names the key and the deck.
+    let bdf = std::fs::read_to_string(dir.join("full_missile_body.bdf")).unwrap();
+    std::fs::write(dir.join("pinned.bdf"), bdf.replacen("PBARL*", "PBARX*", 1)).unwrap();
+    let err = model(
+        "pinned.toml",
+        &text.replace("full_missile_body.bdf", "pinned.bdf"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("structure.missile.body.deck = \"pinned.bdf\"") && err.contains("1000"),
+        "{err}"
+    );
+}

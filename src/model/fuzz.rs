@@ -145,6 +145,15 @@ mod tests {
         let mut data = vec![0u8];
         data.extend_from_slice(fin.as_bytes());
         assert_eq!(fuzz_input(&data), Outcome::ModelAccepted);
+        // The missile with its body from a deck (the path relative to the crate root, where
+        // the tests run).
+        let missile = include_str!("../../examples/full_missile_deck.toml").replace(
+            "\"full_missile_body.bdf\"",
+            "\"examples/full_missile_body.bdf\"",
+        );
+        let mut data = vec![0u8];
+        data.extend_from_slice(missile.as_bytes());
+        assert_eq!(fuzz_input(&data), Outcome::ModelAccepted);
         let table = include_str!("../../examples/modal_section.qtab");
         let mut data = vec![1u8];
         data.extend_from_slice(table.as_bytes());

@@ -102,7 +102,6 @@ pub fn deck_body(
     keys: &DeckBodyKeys,
     key: &str,
 ) -> Result<DeckBody, String> {
-    deck.check_references().map_err(|e| e.to_string())?;
     let place = |at| deck.place(at);
     let allowed = "allowed in a body deck: CBAR, CBEAM, PBAR, PBARL, PBEAM, MAT1, CONM2, GRID and SPC / SPC1 out of the pitch plane; the fins are structure.missile.movable_fin and fixed_fin";
     if let Some(s) = deck.shells.values().next() {
@@ -130,6 +129,7 @@ pub fn deck_body(
             r.id
         ));
     }
+    deck.check_references().map_err(|e| e.to_string())?;
     if deck.bars.is_empty() {
         return Err(format!(
             "{}: the deck has no CBAR or CBEAM: a body deck is a beam (allowed: CBAR / CBEAM along the body axis)",
@@ -526,4 +526,282 @@ pub fn deck_body(
         grid_ids: stations.iter().map(|s| s.1).collect(),
         notes,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nastran::bulk::parse_bulk;
+
+    const E: f64 = 7.0e10;
+    const RHO: f64 = 2800.0;
+
+    /// Five grids on basic X from 0 to 4 m, four CBAR on PBAR 1 (A 2e-3, I1 1e-6, I2 3e-6),
+    /// MAT1 1, a CONM2 at grid 3; `extra` cards appended, `replace` swaps a line.
+    fn deck(extra: &str, replace: Option<(&str, &str)>) -> String {
+        let mut d = String::from("BEGIN BULK\n");
+        for i in 0..5 {
+            d += &format!("GRID,{},,{}.,0.,0.\n", i + 1, i);
+        }
+        for e in 1..=4 {
+            d += &format!("CBAR,{e},1,{e},{},0.,0.,1.\n", e + 1);
+        }
+        d += "PBAR,1,1,2.E-3,1.E-6,3.E-6,1.E-6\nMAT1,1,7.E10,,0.3,2800.\n";
+        d += "CONM2,10,3,,5.,,,,\n,0.1,,0.3,,,0.2\n";
+        d += extra;
+        if let Some((from, to)) = replace {
+            assert!(d.contains(from), "{from}");
+            d = d.replacen(from, to, 1);
+        }
+        d + "ENDDATA\n"
+    }
+
+    fn keys() -> DeckBodyKeys {
+        DeckBodyKeys {
+            units: Units::Si,
+            nose_grid: None,
+            up: [0.0, 0.0, 1.0],
+            length_m: 4.0,
+        }
+    }
+
+    fn read(text: &str, keys: &DeckBodyKeys) -> Result<DeckBody, String> {
+        let path = Path::new("body.bdf");
+        let bulk = parse_bulk(text, path).map_err(|e| e.to_string())?;
+        deck_body(path, &bulk, keys, "structure.missile.body")
+    }
+
+    /// The cards by their definitions (MSC QRG): EI = E I1 with the orientation vector in the
+    /// pitch plane (plane 1 bends in it), E I2 along the lateral axis; mass per length ρA + NSM;
+    /// the CONM2's mass and its inertia about the lateral axis (I22 for a body along X, Z up);
+    /// the nose at the least X, stations from it.
+    #[test]
+    fn bars_and_masses_by_their_definitions() {
+        let b = read(&deck("", None), &keys()).unwrap();
+        assert_eq!(b.elements.nodes_m, [0.0, 1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(b.grid_ids, [1, 2, 3, 4, 5]);
+        assert!(
+            b.elements
+                .bending_stiffness_n_m2
+                .iter()
+                .all(|&v| v == E * 1e-6)
+        );
+        assert!(
+            b.elements
+                .mass_per_length_kg_m
+                .iter()
+                .all(|&v| v == RHO * 2e-3)
+        );
+        assert_eq!(b.masses.len(), 1);
+        let m = &b.masses[0];
+        assert_eq!(
+            (m.station_m, m.mass_kg, m.pitch_inertia_kg_m2),
+            (2.0, 5.0, 0.3)
+        );
+        assert!(b.notes.is_empty(), "{:?}", b.notes);
+        // Plane 2 in the pitch plane: I2 bends; NSM adds to the mass per length.
+        let t = deck("", Some(("CBAR,2,1,2,3,0.,0.,1.", "CBAR,2,2,2,3,0.,1.,0.")))
+            + "PBAR,2,1,2.E-3,1.E-6,3.E-6,1.E-6,0.5\n";
+        let t = t.replace("ENDDATA\nPBAR", "PBAR") + "ENDDATA\n";
+        let b = read(&t, &keys()).unwrap();
+        assert_eq!(b.elements.bending_stiffness_n_m2[1], E * 3e-6);
+        assert_eq!(b.elements.mass_per_length_kg_m[1], RHO * 2e-3 + 0.5);
+        // The body reversed (nose at X = 4, nose_grid 5) and pitched about Y up = −Z is the
+        // same beam, read from the other end.
+        let k = DeckBodyKeys {
+            nose_grid: Some(5),
+            up: [0.0, 0.0, -1.0],
+            ..keys()
+        };
+        let b = read(&deck("", None), &k).unwrap();
+        assert_eq!(b.grid_ids, [5, 4, 3, 2, 1]);
+        assert_eq!(b.masses[0].station_m, 2.0);
+        assert_eq!(b.masses[0].pitch_inertia_kg_m2, 0.3);
+    }
+
+    /// In-lbf-s with WTMASS by the exact definitions (1 in = 0.0254 m, 1 lbf = 4.448 221 615 260 5
+    /// N): EI in lbf·in² → N·m², ρA in lbf·s²/in² (× WTMASS) → kg/m, the CONM2 likewise.
+    #[test]
+    fn in_lbf_s_decks_are_converted_once() {
+        let k = DeckBodyKeys {
+            units: Units::InLbfS,
+            length_m: 4.0 * 0.0254,
+            ..keys()
+        };
+        let b = read(&deck("PARAM,WTMASS,0.5\n", None), &k).unwrap();
+        let (l, f) = (0.0254, crate::nastran::units::N_PER_LBF);
+        let m = f / l * 0.5;
+        let rel = |a: f64, b: f64| ((a - b) / b).abs() < 1e-15;
+        assert!(rel(b.elements.nodes_m[4], 4.0 * l));
+        assert!(rel(
+            b.elements.bending_stiffness_n_m2[0],
+            E * 1e-6 * f * l * l
+        ));
+        assert!(rel(b.elements.mass_per_length_kg_m[0], RHO * 2e-3 * m / l));
+        assert!(rel(b.masses[0].mass_kg, 5.0 * m));
+        assert!(rel(b.masses[0].pitch_inertia_kg_m2, 0.3 * m * l * l));
+    }
+
+    /// Every refusal names the deck, the card and its id (or the key), what is wrong and what
+    /// is allowed.
+    #[test]
+    fn what_the_body_beam_cannot_hold_is_refused_clearly() {
+        let cases: Vec<(String, DeckBodyKeys, &[&str])> = vec![
+            (
+                deck("", Some(("GRID,3,,2.,0.,0.", "GRID,3,,2.,0.,0.1"))),
+                keys(),
+                &["GRID 3", "off the body axis", "allowed"],
+            ),
+            (
+                deck("CBAR,9,1,1,3,0.,0.,1.\n", None),
+                keys(),
+                &["CBAR 9", "not neighbouring grids", "allowed"],
+            ),
+            (
+                deck("", Some(("CBAR,2,1,2,3,0.,0.,1.\n", ""))),
+                keys(),
+                &["no CBAR or CBEAM joins GRID 2 and GRID 3", "allowed"],
+            ),
+            (
+                deck("", Some(("CBAR,2,1,2,3,0.,0.,1.", "CBAR,2,1,2,3,0.,1.,1."))),
+                keys(),
+                &[
+                    "CBAR 2",
+                    "45.000° from the pitch plane",
+                    "I1 = 0.000001 ≠ I2",
+                    "allowed",
+                ],
+            ),
+            (
+                deck("", Some(("CBAR,2,1,2,3,0.,0.,1.", "CBAR,2,1,2,3,1.,0.,0."))),
+                keys(),
+                &["CBAR 2", "along the bar", "allowed"],
+            ),
+            (
+                deck(
+                    "",
+                    Some(("CBAR,2,1,2,3,0.,0.,1.", "CBAR,2,1,2,3,0.,0.,1.\n,2")),
+                ),
+                keys(),
+                &["CBAR 2", "pin flags", "allowed: blank"],
+            ),
+            (
+                deck("", Some(("1.E-6\nMAT1", "1.E-6\n,,,,,,,,\n,1.0\nMAT1"))),
+                keys(),
+                &["PBAR 1", "K1 = 1", "shear-flexible", "allowed"],
+            ),
+            (
+                deck("", Some(("CBAR,2,1,", "CBAR,2,2,"))) + "",
+                keys(),
+                &["property 2 is not a PBAR, PBARL or PBEAM"],
+            ),
+            (
+                deck("CONM2,11,3,,1.,0.,0.,0.1\n", None),
+                keys(),
+                &["CONM2 11", "offset", "allowed"],
+            ),
+            (
+                deck("GRID,9,,1.,5.,0.\nCONM2,11,9,,1.\n", None),
+                keys(),
+                &["CONM2 11", "grid 9 is on no CBAR", "allowed"],
+            ),
+            (
+                deck("CONM2,11,3,,1.,,,,\n,0.,0.1,0.2\n", None),
+                keys(),
+                &["CONM2 11", "couples the pitch rotation", "allowed"],
+            ),
+            (
+                deck("SPC1,1,35,1\n", None),
+                keys(),
+                &["SPC1 1", "component 3 of GRID 1", "free-free", "allowed"],
+            ),
+            (
+                deck("GRID,9,,0.,1.,0.\nCQUAD4,5,1,1,2,9,9\n", None),
+                keys(),
+                &[
+                    "CQUAD4 5",
+                    "plates are not part of the body beam",
+                    "allowed",
+                ],
+            ),
+            (
+                deck("", None),
+                DeckBodyKeys {
+                    length_m: 4.5,
+                    ..keys()
+                },
+                &[
+                    "span 4 m from the nose GRID 1 to GRID 5",
+                    "length_m = 4.5",
+                    "allowed",
+                ],
+            ),
+            (
+                deck("", None),
+                DeckBodyKeys {
+                    nose_grid: Some(7),
+                    ..keys()
+                },
+                &["structure.missile.body.nose_grid = 7", "allowed"],
+            ),
+            (
+                deck("", None),
+                DeckBodyKeys {
+                    up: [1.0, 0.0, 1.0],
+                    ..keys()
+                },
+                &[
+                    "structure.missile.body.up",
+                    "not normal to the body axis",
+                    "allowed",
+                ],
+            ),
+            (
+                deck(
+                    "PBEAM,2,1,2.E-3,1.E-6,1.E-6\n",
+                    Some(("CBAR,4,1,", "CBEAM,4,2,")),
+                ),
+                keys(),
+                &[
+                    "PBEAM 2",
+                    "K1 = blank",
+                    "shear-flexible",
+                    "allowed: K1 = K2 = 0.0",
+                ],
+            ),
+            (
+                deck("PBARL,2,1,,CHAN\n,0.1,0.1,0.01,0.01\n", None),
+                keys(),
+                &["PBARL 2", "CHAN", "allowed: ROD, TUBE, BAR, BOX, I"],
+            ),
+        ];
+        for (text, k, want) in cases {
+            let Err(err) = read(&text, &k) else {
+                panic!("accepted, expected {want:?}: {text}")
+            };
+            assert!(err.contains("body.bdf"), "{err}");
+            for w in want {
+                assert!(err.contains(w), "`{w}` in: {err}");
+            }
+        }
+        // Components out of the pitch plane (a planar model's 1246) are left out, noted; a
+        // grid on no bar and a PBARL's shear flexibility are noted too.
+        let b = read(
+            &deck(
+                "SPC1,1,1246,1,THRU,5\nGRID,9,,0.,3.,0.\n",
+                Some(("CBAR,1,1,", "CBAR,1,3,")),
+            )
+            .replace("ENDDATA", "PBARL,3,1,,TUBE\n,0.05,0.04\nENDDATA"),
+            &keys(),
+        )
+        .unwrap();
+        let notes = b.notes.join("; ");
+        for w in [
+            "PBARL 3 (TUBE)",
+            "out of the pitch plane are left out",
+            "1 GRID(s) on no CBAR",
+        ] {
+            assert!(notes.contains(w), "`{w}` in {notes}");
+        }
+    }
 }

@@ -287,4 +287,33 @@ mod tests {
             .sum();
         assert!((heave - b.mass_kg(&nodes)).abs() < 1e-9 * heave);
     }
+
+    /// A body of given elements (a deck's): an attachment inside an element splits it into two
+    /// of its own section, and the mass matrix still carries the beam's mass, Σ m_e L_e plus
+    /// the lumped masses (rigid heave `1ᵀ M_ww 1`, as for the station table).
+    #[test]
+    fn given_elements_split_at_an_attachment_keep_their_sections_and_mass() {
+        let mut b = body(NoseShape::Cone);
+        b.sections = BodySections::Elements(BodyElements {
+            nodes_m: vec![0.0, 1.0, 1.234, 3.0],
+            bending_stiffness_n_m2: vec![1.0e5, 2.0e5, 3.0e5],
+            mass_per_length_kg_m: vec![10.0, 20.0, 30.0],
+        });
+        let nodes = b.nodes(&[0.4]);
+        assert_eq!(nodes, [0.0, 0.4, 1.0, 1.234, 3.0]);
+        assert_eq!(b.bending_stiffness_at(0.2), 1.0e5);
+        assert_eq!(b.bending_stiffness_at(0.7), 1.0e5);
+        assert_eq!(b.mass_per_length_at(2.0), 30.0);
+        let (_, m) = b.matrices(&nodes, 1.0);
+        let heave: f64 = (0..nodes.len())
+            .flat_map(|i| (0..nodes.len()).map(move |j| (i, j)))
+            .map(|(i, j)| m[(2 * i, 2 * j)])
+            .sum();
+        let expected = 10.0 + 20.0 * 0.234 + 30.0 * 1.766 + 5.0;
+        assert!(
+            (heave - expected).abs() < 1e-12 * expected,
+            "{heave} {expected}"
+        );
+        assert!((b.mass_kg(&nodes) - expected).abs() < 1e-12 * expected);
+    }
 }
