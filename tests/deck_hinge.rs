@@ -110,3 +110,41 @@ fn bad_hinge_lines_are_refused_naming_the_key_and_what_is_allowed() {
         assert!(!err.contains("panicked"), "{tag}: {err}");
     }
 }
+
+/// The hinge line's second grid B may lie on no element (a grid placed only to give the line):
+/// it is used, so the deck's warning does not count it among the grids left out, and the
+/// modes are those of the line through a plate grid. Another grid on nothing is still counted.
+#[test]
+fn a_hinge_line_grid_on_no_element_is_not_an_unused_grid() {
+    use pneuflutter::model::load;
+    use pneuflutter::system::build_structure;
+    let dir = scratch("deck_hinge_b_grid");
+    std::fs::create_dir_all(&dir).unwrap();
+    let deck = std::fs::read_to_string(example("clamped_fin_deck.bdf")).unwrap();
+    assert!(deck.contains("ENDDATA"));
+    let text = std::fs::read_to_string(example("clamped_fin_deck.toml")).unwrap();
+    let frequencies = |grids: &str, extra: &str| {
+        std::fs::write(
+            dir.join("clamped_fin_deck.bdf"),
+            deck.replacen("ENDDATA", &format!("{extra}ENDDATA"), 1),
+        )
+        .unwrap();
+        let path = dir.join("model.toml");
+        std::fs::write(&path, text.replacen(HINGE, grids, 1)).unwrap();
+        let model = load(&path).unwrap();
+        let (built, _) = build_structure(&model, None).unwrap();
+        let f: Vec<f64> = built.modal().modes.iter().map(|m| m.frequency_hz).collect();
+        (model.warnings().join("; "), f)
+    };
+    let (_, plate) = frequencies("hinge_grids = [118, 111]", "");
+    let (w, alone) = frequencies("hinge_grids = [118, 500]", "GRID,500,,0.025,0.3,0.\n");
+    assert!(!w.contains("GRID(s)"), "{w}");
+    for (a, b) in plate.iter().zip(&alone) {
+        assert!((a - b).abs() <= 1e-12 * a.max(1.0), "{a} vs {b}");
+    }
+    let (w, _) = frequencies(
+        "hinge_grids = [118, 500]",
+        "GRID,500,,0.025,0.3,0.\nGRID,501,,0.5,0.3,0.\n",
+    );
+    assert!(w.contains("1 GRID(s) on no CQUAD4"), "{w}");
+}
