@@ -126,3 +126,74 @@ fn exporting_the_typical_section_writes_a_modal_model_with_its_flutter_point() {
         );
     }
 }
+
+/// `structural_damping_g` survives the export: the modal section (tabulated) and the typical
+/// section (Theodorsen), each with g = 0.03, exported (CSV and OP4) and read back give the
+/// model's own p-k flutter point (the modal section's to the bit, the typical section's to the
+/// table's 1e-6), and g = 0.03 moves it away from g = 0's (so a dropped g would fail).
+#[test]
+fn an_exported_modal_model_keeps_its_structural_damping() {
+    let dir = scratch("export_structural_g");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(
+        example("modal_section.qtab"),
+        dir.join("modal_section.qtab"),
+    )
+    .unwrap();
+    for (name, exact) in [
+        ("modal_section.toml", true),
+        ("typical_section.toml", false),
+    ] {
+        let text = std::fs::read_to_string(example(name)).unwrap();
+        assert!(text.contains("structural_damping_g = 0.0\n"));
+        let model = dir.join(name);
+        std::fs::write(
+            &model,
+            text.replace(
+                "structural_damping_g = 0.0\n",
+                "structural_damping_g = 0.03\n",
+            ),
+        )
+        .unwrap();
+        let model = model.to_str().unwrap();
+        let damped = pk(model);
+        let undamped = pk(&example(name));
+        assert!(
+            ((damped.0 - undamped.0) / undamped.0).abs() > 1e-3,
+            "{name}: g = 0.03 {damped:?} vs g = 0 {undamped:?}"
+        );
+        for format in ["csv", "op4"] {
+            let out = dir.join(format!("{name}_{format}"));
+            succeed(&[
+                "export",
+                model,
+                "--velocity",
+                "100",
+                "--format",
+                format,
+                "--out",
+                out.to_str().unwrap(),
+            ]);
+            let exported = out.join("modal_model.toml");
+            let written = std::fs::read_to_string(&exported).unwrap();
+            assert!(
+                written.contains("structural_damping_g = 3e-2\n"),
+                "{written}"
+            );
+            let got = pk(exported.to_str().unwrap());
+            if exact {
+                assert_eq!(
+                    (got.0.to_bits(), got.1.to_bits()),
+                    (damped.0.to_bits(), damped.1.to_bits()),
+                    "{name} {format}: {got:?} vs {damped:?}"
+                );
+            } else {
+                assert!(
+                    ((got.0 - damped.0) / damped.0).abs() < 1e-6
+                        && ((got.1 - damped.1) / damped.1).abs() < 1e-6,
+                    "{name} {format}: {got:?} vs {damped:?}"
+                );
+            }
+        }
+    }
+}

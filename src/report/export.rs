@@ -75,6 +75,9 @@ pub struct ModalModelFile<'a> {
     pub mass: &'a Mat<f64>,
     pub damping: &'a Mat<f64>,
     pub stiffness: &'a Mat<f64>,
+    /// `structure.modal.structural_damping_g`: the structural damping g of the p-k and k
+    /// methods (the model's; 0 for a model that has none).
+    pub structural_damping_g: f64,
     /// The `.qtab` file, relative to the model file.
     pub q_table: &'a str,
     /// Instead of the arrays and the `.qtab`: the matrices MHH, BHH, KHH and QHH by name in
@@ -252,7 +255,7 @@ pub fn modal_model_toml(f: &ModalModelFile) -> String {
          # aerodynamics in {q}: {note}.\n\n\
          [model]\nname = {name}\ndescription = {desc}\n\n\
          [structure.modal]\nmode_names = [{names}]\nmass = {m}\ndamping = {b}\nstiffness = {k}\n\
-         structural_damping_g = 0.0\n\
+         structural_damping_g = {g:e}\n\
          {hinge}\n\
          [aerodynamics]\ntheory = \"tabulated\"\n{qq}\nreference_semichord_m = {semi:e}\n\n\
          [flight]\naltitude_m = {alt:e}\n{vel}\n\
@@ -267,6 +270,7 @@ pub fn modal_model_toml(f: &ModalModelFile) -> String {
         m = m_text,
         b = b_text,
         k = k_text,
+        g = f.structural_damping_g,
         qq = q_text,
         semi = f.reference_semichord_m,
         alt = f.altitude_m,

@@ -564,6 +564,11 @@ pub fn export(model: &Model, r: &ExportRequest) -> Result<ExportSummary, ExportE
         mass: &m.mass,
         damping: &m.damping,
         stiffness: &m.stiffness,
+        // A modal model's g (a Theodorsen section arrives here as one, its g carried over).
+        structural_damping_g: match &model.structure {
+            crate::model::StructureSpec::Modal(s) => s.structural_damping_g,
+            _ => 0.0,
+        },
         q_table: q_source,
         op4,
         mach_note: &mach_note,
