@@ -1,7 +1,7 @@
-//! CTRIA3 plates in a `[structure.nastran]` deck, through the real binary. Each CQUAD4 of the
-//! shipped `examples/clamped_fin_deck.bdf` (the clamped fin's 12 × 8 mesh) is split into two
-//! CTRIA3 on the same grids (in small field, clockwise and counter-clockwise alternately, which
-//! is the same element); `pneuflutter modes --json` lists the clamped fin's modes with the same
+//! CTRIA3 plates in a `[structure.nastran]` deck, through the real binary. pyNastran 1.4.1 (the
+//! independent writer, `tests/oracle/tria_deck.py`) splits each CQUAD4 of the shipped
+//! `examples/clamped_fin_deck.bdf` (the clamped fin's 12 × 8 mesh) into two CTRIA3 on the same
+//! grids (large field, clockwise and counter-clockwise alternately, which is the same element); `pneuflutter modes --json` lists the clamped fin's modes with the same
 //! names and kinds, the rigid pitch exact, the elastic frequencies within the triangles'
 //! discretization error of the quads'. The reference is the convergence study of the MITC3
 //! element (`structure::deck::tests`: Leissa's simply supported square to 0.35 % in λ1 on 16 × 16,
@@ -11,50 +11,26 @@
 mod common;
 use common::*;
 
-/// The shipped deck with its CQUAD4 split into CTRIA3 (`every` = 1: all of them; 2: every
-/// other one).
+/// The shipped deck with its CQUAD4 split into CTRIA3 by pyNastran (`every` = 1: all of them;
+/// 2: every other one).
 fn triangulated_deck(every: usize) -> String {
-    let text = std::fs::read_to_string(example("clamped_fin_deck.bdf")).unwrap();
-    let mut out = String::new();
-    let mut split = 0;
-    for line in text.lines() {
-        if let Some(rest) = line.strip_prefix("CQUAD4")
-            && !rest.starts_with('*')
-        {
-            let f: Vec<u32> = rest
-                .split_whitespace()
-                .map(|v| v.parse().unwrap())
-                .collect();
-            let [e, pid, g1, g2, g3, g4] = f[..] else {
-                panic!("{line}")
-            };
-            if (e as usize).is_multiple_of(every) {
-                let field = |v: u32| format!("{v:<8}");
-                // Ids 10000 + 2e and 10000 + 2e + 1; the second triangle clockwise on odd e.
-                let second = if e % 2 == 1 {
-                    [g1, g4, g3]
-                } else {
-                    [g1, g3, g4]
-                };
-                for (k, tri) in [[g1, g2, g3], second].into_iter().enumerate() {
-                    out.push_str(&format!(
-                        "CTRIA3  {}{}{}{}{}\n",
-                        field(10000 + 2 * e + k as u32),
-                        field(pid),
-                        field(tri[0]),
-                        field(tri[1]),
-                        field(tri[2])
-                    ));
-                }
-                split += 1;
-                continue;
-            }
-        }
-        out.push_str(line);
-        out.push('\n');
-    }
+    let dir = scratch(&format!("deck_tria_writer_{every}"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("fin.bdf");
+    let run = oracle::script("tria_deck.py")
+        .arg(example("clamped_fin_deck.bdf"))
+        .arg(&out)
+        .arg(every.to_string())
+        .output()
+        .expect("the oracle's python runs");
+    assert!(
+        run.status.success(),
+        "tria_deck.py: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let split: usize = String::from_utf8_lossy(&run.stdout).trim().parse().unwrap();
     assert!(split >= 48, "{split} quads split");
-    out
+    std::fs::read_to_string(out).unwrap()
 }
 
 fn modes_of(every: usize) -> Vec<serde_json::Value> {

@@ -1,6 +1,7 @@
 //! A `[structure.nastran]` deck in inches, pounds-force and seconds (`units = "in_lbf_s"`),
-//! through the real binary. The test writes the clamped fin's mesh twice as free-field decks,
-//! from the same nodes and elements: once in SI, once with every value converted by the exact
+//! through the real binary. pyNastran 1.4.1 (the independent writer, `tests/oracle/deck_fin.py`)
+//! writes the clamped fin's mesh as large-field decks, from the same nodes and elements: once
+//! in SI, once with every value converted by the exact
 //! definitions (1 in = 0.0254 m, 1 lbf = 4.448 221 615 260 5 N; masses in lbf·s²/in, or in
 //! pounds-mass with `PARAM,WTMASS,0.00259`), with a point mass at an offset (CONM2), the
 //! fictitious pitch inertia (CONM2 I22), the pitch spring (CELAS2 on R2, lbf·in/rad) and a
@@ -20,12 +21,14 @@ const LBF: f64 = 4.448_221_615_260_5;
 /// Pounds-mass per lbf·s²/in: Nastran's customary WTMASS = 1/386.088.
 const WTMASS: f64 = 0.00259;
 
-fn real(v: f64) -> String {
-    format!("{v:.17e}").to_uppercase()
-}
-
-/// The clamped fin as a free-field deck, every length divided by `l`, force by `f` and mass
-/// by `m` (SI: all 1).
+/// The clamped fin as pyNastran writes it (`tests/oracle/deck_fin.py`, large field), every
+/// length divided by `l`, force by `f` and mass by `m` (SI: all 1), or with `PARAM,WTMASS` by
+/// `m · wtmass`: its mesh, the hinge grid 118 with its RBE2 and SPC1, the fictitious pitch
+/// inertia 2.5e-6 kg·m² (CONM2 I22) and a 2 g CONM2 3 mm aft and 2 mm outboard of a mid-span
+/// grid. The two springs are appended in free field, 17 digits: the pitch spring 150.5 N·m/rad
+/// (CELAS2 on R2) and a grounded 4 kN/m CELAS2 on a tip grid's T3 — pyNastran 1.4.1 writes a
+/// CELAS2 in small field whatever the size asked, its K to 7 digits (a 2e-8 error in the
+/// frequencies in inches), which is what this test cannot use.
 fn deck(l: f64, f: f64, m: f64, wtmass: Option<f64>) -> String {
     let model =
         pneuflutter::model::load(std::path::Path::new(&example("clamped_fin.toml"))).unwrap();
@@ -34,76 +37,45 @@ fn deck(l: f64, f: f64, m: f64, wtmass: Option<f64>) -> String {
     };
     let fin = fin_structure(spec, 0.0);
     let (mesh, sections, _) = fin.mesh_sections().unwrap();
-    let stress = f / (l * l);
-    let density = m / (l * l * l);
-    let mut d = String::from("SOL 103\nCEND\nBEGIN BULK\n");
-    if let Some(w) = wtmass {
-        d.push_str(&format!("PARAM,WTMASS,{}\n", real(w)));
-    }
-    let mut masses = m;
-    if let Some(w) = wtmass {
-        masses *= w;
-    }
-    for (i, p) in mesh.nodes.iter().enumerate() {
-        d.push_str(&format!(
-            "GRID,{},,{},{},0.,,126\n",
-            i + 1,
-            real(p[0] / l),
-            real(p[1] / l)
-        ));
-    }
+    let mesh_json = serde_json::json!({
+        "grids": mesh.nodes,
+        "quads": mesh.elements,
+        "sections": sections
+            .iter()
+            .map(|s| [s.thickness_m, s.young_pa, s.poisson_ratio, s.density_kg_m3])
+            .collect::<Vec<_>>(),
+        "root": (0..=mesh.n_x).map(|j| mesh.node_index(0, j)).collect::<Vec<_>>(),
+        "hinge": [spec.hinge_chord_fraction * spec.planform.root_chord_m, 0.0],
+        "spring": 0.0,
+        "inertia": 2.5e-6,
+        "modes": spec.modes,
+        "point_masses": [[mesh.node_index(6, 4), 0.002, 0.003, 0.002]],
+        "units": {"length": l, "force": f, "mass": m, "wtmass": wtmass},
+    });
+    // One directory per call: the tests run in parallel, some with the same deck.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = scratch(&format!("deck_units_writer_{call}"));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("mesh.json"), mesh_json.to_string()).unwrap();
+    let out = dir.join("fin.bdf");
+    oracle::run(
+        "deck_fin.py",
+        &[
+            dir.join("mesh.json").as_os_str(),
+            out.as_os_str(),
+            std::ffi::OsStr::new("16"),
+        ],
+    );
     let hinge = mesh.n_nodes() + 1;
-    let x_h = spec.hinge_chord_fraction * spec.planform.root_chord_m;
-    d.push_str(&format!("GRID,{hinge},,{},0.,0.\n", real(x_h / l)));
-    for (e, (q, s)) in mesh.elements.iter().zip(&sections).enumerate() {
-        let id = e + 1;
-        d.push_str(&format!(
-            "CQUAD4,{id},{id},{},{},{},{}\n",
-            q[0] + 1,
-            q[1] + 1,
-            q[2] + 1,
-            q[3] + 1
-        ));
-        d.push_str(&format!(
-            "PSHELL,{id},{id},{},{id},,{id}\n",
-            real(s.thickness_m / l)
-        ));
-        d.push_str(&format!(
-            "MAT1,{id},{},,{},{}\n",
-            real(s.young_pa / stress),
-            real(s.poisson_ratio),
-            real(s.density_kg_m3 / density * m / masses)
-        ));
-    }
-    for j in 0..=mesh.n_x {
-        d.push_str(&format!(
-            "RBE2,{},{hinge},123456,{}\n",
-            1000 + j,
-            mesh.node_index(0, j) + 1
-        ));
-    }
-    d.push_str(&format!("SPC1,1,12346,{hinge}\n"));
-    // A 2 g mass 3 mm aft and 2 mm outboard of a mid-span grid; the pitch inertia on the hinge.
-    let mid = mesh.node_index(6, 4) + 1;
-    d.push_str(&format!(
-        "CONM2,6001,{mid},,{},{},{},0.\n",
-        real(0.002 / masses),
-        real(0.003 / l),
-        real(0.002 / l)
-    ));
-    d.push_str(&format!(
-        "CONM2,6002,{hinge},,0.,,,,,+\n+,0.,0.,{},0.,0.,0.\n",
-        real(2.5e-6 / (masses * l * l))
-    ));
-    // The pitch spring (N·m/rad) and a grounded spring on a tip grid's deflection (N/m).
-    d.push_str(&format!(
-        "CELAS2,5001,{},{hinge},5\n",
-        real(150.5 / (f * l))
-    ));
     let tip = mesh.node_index(mesh.n_y, mesh.n_x) + 1;
-    d.push_str(&format!("CELAS2,5002,{},{tip},3\n", real(4.0e3 / (f / l))));
-    d.push_str("ENDDATA\n");
-    d
+    let real = |v: f64| format!("{v:.17e}").to_uppercase();
+    std::fs::read_to_string(out).unwrap()
+        + &format!(
+            "CELAS2,5001,{},{hinge},5\nCELAS2,5002,{},{tip},3\n",
+            real(150.5 / (f * l)),
+            real(4.0e3 / (f / l))
+        )
 }
 
 fn model(tag: &str, deck_text: &str, units: &str) -> String {
@@ -210,8 +182,8 @@ fn a_deck_in_inches_pounds_and_seconds_has_the_si_decks_modes() {
     };
     let ((ua, fa), (ub, fb)) = (flutter(&si_model), flutter(&model_us));
     eprintln!("flutter: SI deck {ua} m/s {fa} Hz, in-lbf-s deck {ub} m/s {fb} Hz");
-    // Measured 1.7e-9 in velocity, 1.8e-10 in frequency: the root locus's crossing refined
-    // from modes equal to round-off (7.7e-16).
+    // Measured 2.0e-9 in velocity, 1.1e-10 in frequency: the root locus's crossing refined
+    // from modes equal to 3.2e-12 (pyNastran's large field prints 13-15 digits).
     assert!((ua - ub).abs() < 1e-8 * ua && (fa - fb).abs() < 1e-8 * fa);
 }
 
@@ -233,7 +205,7 @@ fn unit_errors_name_the_key_and_what_is_allowed() {
         ),
         (
             "mixed_spring",
-            si.replace("ENDDATA", "CELAS2,5009,1.,3,3,4,5\nENDDATA"),
+            format!("{si}CELAS2,5009,1.,3,3,4,5\n"),
             "units = \"in_lbf_s\"",
             &["CELAS2 5009", "translation (3) to a rotation", "allowed"],
         ),
