@@ -17,7 +17,7 @@ use common::*;
 use std::path::{Path, PathBuf};
 
 use pneuflutter::model::spec::StructureSpec;
-use pneuflutter::system::{BuiltStructure, build_structure, fin_structure};
+use pneuflutter::system::{BuiltStructure, build_structure};
 
 /// The `[structure.nastran]` block of a deck model with the TOML fin's planform and modes.
 fn nastran_block(spec: &pneuflutter::model::FinSpec, deck: &str, hinge: usize) -> String {
@@ -48,21 +48,12 @@ fn pynastran_deck_model(toml: &Path, dir: &Path, size: &str, spring: f64) -> Pat
     let StructureSpec::Fin(spec) = &model.structure else {
         panic!("a fin model")
     };
-    let fin = fin_structure(spec, spring);
-    let (mesh, sections, _) = fin.mesh_sections().unwrap();
-    let mesh_json = serde_json::json!({
-        "grids": mesh.nodes,
-        "quads": mesh.elements,
-        "sections": sections
-            .iter()
-            .map(|s| [s.thickness_m, s.young_pa, s.poisson_ratio, s.density_kg_m3])
-            .collect::<Vec<_>>(),
-        "root": (0..=mesh.n_x).map(|j| mesh.node_index(0, j)).collect::<Vec<_>>(),
-        "hinge": [spec.hinge_chord_fraction * spec.planform.root_chord_m, 0.0],
-        "spring": spring,
-        "inertia": spec.fictitious_pitch_inertia_kg_m2,
-        "modes": spec.modes,
-    });
+    let (mesh_json, mesh) = oracle::fin_mesh_json(
+        spec,
+        spring,
+        spec.fictitious_pitch_inertia_kg_m2,
+        serde_json::json!({}),
+    );
     let json_path = dir.join("mesh.json");
     std::fs::write(&json_path, mesh_json.to_string()).unwrap();
     let deck = dir.join("fin.bdf");

@@ -17,18 +17,16 @@ fn triangulated_deck(every: usize) -> String {
     let dir = scratch(&format!("deck_tria_writer_{every}"));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("fin.bdf");
-    let run = oracle::script("tria_deck.py")
-        .arg(example("clamped_fin_deck.bdf"))
-        .arg(&out)
-        .arg(every.to_string())
-        .output()
-        .expect("the oracle's python runs");
-    assert!(
-        run.status.success(),
-        "tria_deck.py: {}",
-        String::from_utf8_lossy(&run.stderr)
+    let example = example("clamped_fin_deck.bdf");
+    let printed = oracle::output(
+        "tria_deck.py",
+        &[
+            example.as_ref(),
+            out.as_os_str(),
+            every.to_string().as_ref(),
+        ],
     );
-    let split: usize = String::from_utf8_lossy(&run.stdout).trim().parse().unwrap();
+    let split: usize = printed.trim().parse().unwrap();
     assert!(split >= 48, "{split} quads split");
     std::fs::read_to_string(out).unwrap()
 }

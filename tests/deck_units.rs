@@ -35,23 +35,16 @@ fn deck(l: f64, f: f64, m: f64, wtmass: Option<f64>) -> String {
     let StructureSpec::Fin(spec) = &model.structure else {
         panic!("a fin")
     };
-    let fin = fin_structure(spec, 0.0);
-    let (mesh, sections, _) = fin.mesh_sections().unwrap();
-    let mesh_json = serde_json::json!({
-        "grids": mesh.nodes,
-        "quads": mesh.elements,
-        "sections": sections
-            .iter()
-            .map(|s| [s.thickness_m, s.young_pa, s.poisson_ratio, s.density_kg_m3])
-            .collect::<Vec<_>>(),
-        "root": (0..=mesh.n_x).map(|j| mesh.node_index(0, j)).collect::<Vec<_>>(),
-        "hinge": [spec.hinge_chord_fraction * spec.planform.root_chord_m, 0.0],
-        "spring": 0.0,
-        "inertia": 2.5e-6,
-        "modes": spec.modes,
-        "point_masses": [[mesh.node_index(6, 4), 0.002, 0.003, 0.002]],
-        "units": {"length": l, "force": f, "mass": m, "wtmass": wtmass},
-    });
+    let mesh = fin_structure(spec, 0.0).mesh_sections().unwrap().0;
+    let (mesh_json, _) = oracle::fin_mesh_json(
+        spec,
+        0.0,
+        2.5e-6,
+        serde_json::json!({
+            "point_masses": [[mesh.node_index(6, 4), 0.002, 0.003, 0.002]],
+            "units": {"length": l, "force": f, "mass": m, "wtmass": wtmass},
+        }),
+    );
     // One directory per call: the tests run in parallel, some with the same deck.
     static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
     let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);

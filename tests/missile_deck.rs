@@ -209,12 +209,9 @@ fn a_body_deck_written_by_pynastran_gives_the_toml_missiles_modes() {
             "{w}"
         );
     }
-    // The same in-lbf-s deck read as SI is another missile.
-    let path = write_deck(&dir, "in.bdf", "in_lbf_s", "16");
-    let si = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("units = \"in_lbf_s\"\n", "");
-    std::fs::write(&path, si).unwrap();
+    // The same in-lbf-s deck read as SI is refused (its PARAM WTMASS).
+    let path = dir.join("in_as_si.toml");
+    std::fs::write(&path, deck_model("in.bdf", "")).unwrap();
     let err = load(Path::new(&path)).unwrap_err().to_string();
     assert!(
         err.contains("WTMASS") && err.contains("structure.missile.body.units"),

@@ -299,7 +299,8 @@ pub fn deck_body(
             BarOrientation::Grid(g0) => sub(grid(g0).basic, grid(b.ga).basic),
         };
         let v_perp = sub(v, scale(axis, dot(v, axis)));
-        if !(norm(v_perp) > 1e-9 * norm(v)) {
+        let off_axis = norm(v_perp);
+        if off_axis.is_nan() || off_axis <= 1e-9 * norm(v) {
             return Err(fail(format!(
                 "the orientation (X1-X3 or G0, fields 6-8) {v:?} is along the bar: it places no plane 1 (allowed: a vector or G0 off the axis)"
             )));

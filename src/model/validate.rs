@@ -455,17 +455,7 @@ impl Checker {
                 ));
             }
         };
-        let units = match n.units.as_deref() {
-            None | Some("si") => Units::Si,
-            Some("in_lbf_s") => Units::InLbfS,
-            Some(other) => {
-                return Err(self.out_of_range(
-                    &k("units"),
-                    format!("\"{other}\""),
-                    "\"si\" (metres, kilograms, seconds; the default) or \"in_lbf_s\" (inches, pounds-force, seconds; masses in lbf·s²/in times PARAM WTMASS: the deck is converted to SI on input; the model file's keys stay SI)",
-                ));
-            }
-        };
+        let units = self.deck_units(&k("units"), n.units.as_deref())?;
         let path = self.relative(&n.deck);
         let deck_error = |message: String| ModelError::Inconsistent {
             file: self.file.clone(),
@@ -1429,6 +1419,19 @@ impl Checker {
         })
     }
 
+    /// A bulk-data deck's unit system (`structure.nastran.units`, `structure.missile.body.units`).
+    fn deck_units(&self, key: &str, v: Option<&str>) -> Result<Units, ModelError> {
+        match v {
+            None | Some("si") => Ok(Units::Si),
+            Some("in_lbf_s") => Ok(Units::InLbfS),
+            Some(other) => Err(self.out_of_range(
+                key,
+                format!("\"{other}\""),
+                "\"si\" (metres, kilograms, seconds; the default) or \"in_lbf_s\" (inches, pounds-force, seconds; masses in lbf·s²/in times PARAM WTMASS: the deck is converted to SI on input; the model file's keys stay SI)",
+            )),
+        }
+    }
+
     /// `[structure.missile.body]`'s station table (EI and mass per length, linear between the
     /// stations) and its uniform grid.
     fn body_table(
@@ -1521,17 +1524,7 @@ impl Checker {
     > {
         let key = "structure.missile.body";
         let kb = |s: &str| format!("{key}.{s}");
-        let units = match b.units.as_deref() {
-            None | Some("si") => Units::Si,
-            Some("in_lbf_s") => Units::InLbfS,
-            Some(other) => {
-                return Err(self.out_of_range(
-                    &kb("units"),
-                    format!("\"{other}\""),
-                    "\"si\" (metres, kilograms, seconds; the default) or \"in_lbf_s\" (inches, pounds-force, seconds; masses in lbf·s²/in times PARAM WTMASS: the deck is converted to SI on input; the model file's keys stay SI)",
-                ));
-            }
-        };
+        let units = self.deck_units(&kb("units"), b.units.as_deref())?;
         let nose_grid = match b.nose_grid {
             None => None,
             Some(v) if (1..=u32::MAX as i64).contains(&v) => Some(v as u32),

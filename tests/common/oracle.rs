@@ -39,6 +39,11 @@ pub fn script(script: &str) -> Command {
 
 /// Run `tests/oracle/SCRIPT args…` with the oracle's Python, asserting success.
 pub fn run(name: &str, args: &[&std::ffi::OsStr]) {
+    output(name, args);
+}
+
+/// Run `tests/oracle/SCRIPT args…` with the oracle's Python, asserting success; its stdout.
+pub fn output(name: &str, args: &[&std::ffi::OsStr]) -> String {
     let out = script(name)
         .args(args)
         .output()
@@ -48,6 +53,7 @@ pub fn run(name: &str, args: &[&std::ffi::OsStr]) {
         "oracle {name} {args:?} failed:\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
 fn set_up() -> Result<PathBuf, String> {
@@ -56,4 +62,34 @@ fn set_up() -> Result<PathBuf, String> {
         &dir().join("requirements.txt"),
         "import pyNastran.op4.op4, numpy, scipy",
     )
+}
+
+/// The input of `deck_fin.py`: the mesh our TOML fin `spec` is solved on, with the hinge spring
+/// `spring` and the fictitious pitch inertia `inertia` (see the script for the keys); `extra`
+/// keys added.
+pub fn fin_mesh_json(
+    spec: &pneuflutter::model::FinSpec,
+    spring: f64,
+    inertia: f64,
+    extra: serde_json::Value,
+) -> (serde_json::Value, pneuflutter::structure::mesh::QuadMesh) {
+    let fin = pneuflutter::system::fin_structure(spec, spring);
+    let (mesh, sections, _) = fin.mesh_sections().unwrap();
+    let mut v = serde_json::json!({
+        "grids": mesh.nodes,
+        "quads": mesh.elements,
+        "sections": sections
+            .iter()
+            .map(|s| [s.thickness_m, s.young_pa, s.poisson_ratio, s.density_kg_m3])
+            .collect::<Vec<_>>(),
+        "root": (0..=mesh.n_x).map(|j| mesh.node_index(0, j)).collect::<Vec<_>>(),
+        "hinge": [spec.hinge_chord_fraction * spec.planform.root_chord_m, 0.0],
+        "spring": spring,
+        "inertia": inertia,
+        "modes": spec.modes,
+    });
+    if let (Some(o), serde_json::Value::Object(e)) = (v.as_object_mut(), extra) {
+        o.extend(e);
+    }
+    (v, mesh)
 }
