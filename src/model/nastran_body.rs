@@ -213,8 +213,11 @@ pub fn deck_body(
         ));
     }
     let ex = scale(sub(grid(base).basic, p0), 1.0 / span);
-    let up_len = norm(keys.up);
-    if !(up_len.is_finite() && up_len > 0.0) || (dot(keys.up, ex) / up_len).abs() > AXIS_TOL {
+    // `up` scaled by its largest component first (its norm may overflow).
+    let up_max = keys.up.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    let up_given = scale(keys.up, 1.0 / up_max);
+    let up_len = norm(up_given);
+    if !(up_len.is_finite() && up_len > 0.0) || (dot(up_given, ex) / up_len).abs() > AXIS_TOL {
         return Err(format!(
             "{key}.up = {:?} is not normal to the body axis {ex:?} (nose GRID {nose} to GRID {base}) of {} (allowed: a basic direction normal to the axis, within 1e-6: the up of the pitch plane)",
             keys.up,
@@ -222,7 +225,7 @@ pub fn deck_body(
         ));
     }
     let up = {
-        let u = sub(keys.up, scale(ex, dot(keys.up, ex)));
+        let u = sub(up_given, scale(ex, dot(up_given, ex)));
         scale(u, 1.0 / norm(u))
     };
     let ey = cross(up, ex);
