@@ -182,6 +182,9 @@ pub struct RawModalStructure {
     /// Relative fin-root pitch per unit generalized coordinate, rad (n entries): the pitch
     /// output row and the hinge moment's generalized force vector of the time simulation.
     pub hinge_pitch: Option<Vec<f64>>,
+    /// The modes of the OP4 matrices kept, 1-based (n entries, one per mode name): a model of
+    /// some of the modes of a larger SOL 103 / 145 output.
+    pub op4_modes: Option<Vec<usize>>,
 }
 
 /// A matrix of `[structure.modal]`: an array of rows, or the name of a matrix in its `op4` file.

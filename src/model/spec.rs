@@ -89,6 +89,9 @@ pub struct ModalStructureSpec {
     /// pitch output row and, by virtual work, the hinge moment's generalized force vector.
     /// `None`: no actuator can be coupled (the time simulation refuses the model).
     pub hinge_pitch: Option<Vec<f64>>,
+    /// The modes of the OP4 matrices these are (`op4_modes`, 0-based here, one per mode), when
+    /// the model keeps some of a larger OP4 output's modes; `None`: all of them, in order.
+    pub op4_modes: Option<Vec<usize>>,
 }
 
 impl ModalStructureSpec {

@@ -638,7 +638,7 @@ impl Checker {
                 ));
             }
             (AeroTheory::Tabulated, None, Some(file), StructureSpec::Modal(m)) => {
-                Some(self.q_op4(&a, file, m.mode_names.len(), units)?)
+                Some(self.q_op4(&a, file, m.mode_names.len(), m.op4_modes.as_deref(), units)?)
             }
             (AeroTheory::Tabulated, Some(file), None, StructureSpec::Modal(m)) => {
                 if units != Units::Si {
@@ -916,7 +916,11 @@ impl Checker {
 
     /// The matrices of `[structure.modal]` given by name, read from its `op4` file (with the
     /// key that named each).
-    fn modal_op4(&self, m: &RawModalStructure) -> Result<Vec<(String, Op4Matrix)>, ModelError> {
+    fn modal_op4(
+        &self,
+        m: &RawModalStructure,
+        kept: Option<&[usize]>,
+    ) -> Result<Vec<(String, Op4Matrix)>, ModelError> {
         let named: Vec<(&str, &str)> = [
             ("mass", Some(&m.mass)),
             ("stiffness", Some(&m.stiffness)),
@@ -955,16 +959,8 @@ impl Checker {
         let listed = crate::nastran::op4::list(&path)
             .map_err(|e| self.op4_error("structure.modal.op4", file, e))?;
         for (key, name) in &named {
-            if let Some(l) = listed.iter().find(|l| l.name == *name)
-                && (l.nrows, l.ncols) != (n, n)
-            {
-                return Err(ModelError::Inconsistent {
-                    file: self.file.clone(),
-                    message: format!(
-                        "structure.modal.{key} = \"{name}\" is {} × {} in the OP4 file, expected {n} × {n} (one row and column per entry of structure.modal.mode_names)",
-                        l.nrows, l.ncols
-                    ),
-                });
+            if let Some(l) = listed.iter().find(|l| l.name == *name) {
+                self.op4_modal_shape(key, name, l.nrows, l.ncols, n, kept)?;
             }
         }
         let matrices = crate::nastran::op4::read_named(&path, &names).map_err(|e| {
@@ -986,6 +982,75 @@ impl Checker {
             .collect())
     }
 
+    /// `structure.modal.op4_modes`, checked: one 1-based OP4 mode per mode name, no mode twice,
+    /// the structural matrices read from an OP4 file; returned 0-based (`None` without the key).
+    fn op4_modes(&self, m: &RawModalStructure) -> Result<Option<Vec<usize>>, ModelError> {
+        let key = "structure.modal.op4_modes";
+        let Some(modes) = &m.op4_modes else {
+            return Ok(None);
+        };
+        if m.op4.is_none() {
+            return Err(self.out_of_range(
+                key,
+                format!("{modes:?}"),
+                "only with structure.modal.op4 = \"FILE.op4\" (it keeps some modes of the OP4 file's matrices; remove the key for matrices given as arrays)",
+            ));
+        }
+        if modes.len() != m.mode_names.len() {
+            return Err(ModelError::Inconsistent {
+                file: self.file.clone(),
+                message: format!(
+                    "{key} has {} entries and structure.modal.mode_names {}: give one OP4 mode number per mode name",
+                    modes.len(),
+                    m.mode_names.len()
+                ),
+            });
+        }
+        for (i, &mode) in modes.iter().enumerate() {
+            if mode == 0 || modes[..i].contains(&mode) {
+                return Err(self.out_of_range(
+                    &format!("{key}[{i}]"),
+                    mode,
+                    "a mode number of the OP4 matrices, from 1, not kept twice",
+                ));
+            }
+        }
+        Ok(Some(modes.iter().map(|m| m - 1).collect()))
+    }
+
+    /// The shape of an OP4 matrix of `structure.modal.{key}` (`name` in the file): `n × n`, or
+    /// with `op4_modes` (`kept`, 0-based) square with every kept mode inside.
+    fn op4_modal_shape(
+        &self,
+        key: &str,
+        name: &str,
+        rows: usize,
+        cols: usize,
+        n: usize,
+        kept: Option<&[usize]>,
+    ) -> Result<(), ModelError> {
+        let message = match kept {
+            None if (rows, cols) != (n, n) => format!(
+                "structure.modal.{key} = \"{name}\" is {rows} × {cols} in the OP4 file, expected {n} × {n} (one row and column per entry of structure.modal.mode_names; structure.modal.op4_modes keeps some modes of a larger matrix)"
+            ),
+            Some(k) => {
+                let highest = k.iter().max().map_or(0, |m| m + 1);
+                if rows != cols || rows < highest {
+                    format!(
+                        "structure.modal.{key} = \"{name}\" is {rows} × {cols} in the OP4 file: structure.modal.op4_modes keeps mode {highest}, so a square matrix of at least {highest} modes is expected"
+                    )
+                } else {
+                    return Ok(());
+                }
+            }
+            None => return Ok(()),
+        };
+        Err(ModelError::Inconsistent {
+            file: self.file.clone(),
+            message,
+        })
+    }
+
     /// `structure.modal.{name}`: an array of rows or a real n × n matrix of the OP4 file
     /// (`from_op4`, by key), checked like an array, in SI.
     fn modal_matrix(
@@ -995,6 +1060,7 @@ impl Checker {
         from_op4: &[(String, Op4Matrix)],
         units: Units,
         n: usize,
+        kept: Option<&[usize]>,
     ) -> Result<Mat<f64>, ModelError> {
         let m = match raw {
             RawMatrix::Rows(rows) => self.matrix(name, rows, n)?,
@@ -1012,18 +1078,10 @@ impl Checker {
                         "a real matrix (the OP4 file's is complex)",
                     )
                 })?;
-                if (real.nrows(), real.ncols()) != (n, n) {
-                    return Err(ModelError::Inconsistent {
-                        file: self.file.clone(),
-                        message: format!(
-                            "{key} = \"{matrix}\" is {} × {} in the OP4 file, expected {n} × {n} (one row and column per entry of structure.modal.mode_names)",
-                            real.nrows(),
-                            real.ncols()
-                        ),
-                    });
-                }
+                self.op4_modal_shape(name, matrix, real.nrows(), real.ncols(), n, kept)?;
+                let mode = |i: usize| kept.map_or(i, |k| k[i]);
                 let rows: Vec<Vec<f64>> = (0..n)
-                    .map(|i| (0..n).map(|j| real[(i, j)]).collect())
+                    .map(|i| (0..n).map(|j| real[(mode(i), mode(j))]).collect())
                     .collect();
                 self.matrix(name, &rows, n)?
             }
@@ -1043,6 +1101,7 @@ impl Checker {
         a: &RawAerodynamics,
         file: &str,
         n: usize,
+        kept: Option<&[usize]>,
         units: Units,
     ) -> Result<QTableSpec, ModelError> {
         use crate::aero::unsteady::tabulated::TabulatedQ;
@@ -1137,20 +1196,35 @@ impl Checker {
             }
         }
         let path = self.relative(file);
+        // With `op4_modes` the QHH holds all the OP4 output's modes (its rows), the kept ones
+        // picked from each block.
+        let highest = kept.map_or(n, |k| k.iter().max().map_or(0, |m| m + 1));
+        let shape_ok = |rows: usize, cols: usize| match kept {
+            None => (rows, cols) == (n, n * pairs.len()),
+            Some(_) => rows >= highest && cols == rows * pairs.len(),
+        };
         let shape_error = |rows: usize, cols: usize| ModelError::Inconsistent {
             file: self.file.clone(),
-            message: format!(
-                "{} = \"{file}\": matrix `{name}` is {rows} × {cols}, expected {n} × {} (n = {n} generalized coordinates of structure.modal.mode_names; n columns for each of the {} (Mach, k) pairs of aerodynamics.q_mach_k)",
-                k("q_op4"),
-                n * pairs.len(),
-                pairs.len()
-            ),
+            message: match kept {
+                None => format!(
+                    "{} = \"{file}\": matrix `{name}` is {rows} × {cols}, expected {n} × {} (n = {n} generalized coordinates of structure.modal.mode_names; n columns for each of the {} (Mach, k) pairs of aerodynamics.q_mach_k)",
+                    k("q_op4"),
+                    n * pairs.len(),
+                    pairs.len()
+                ),
+                Some(_) => format!(
+                    "{} = \"{file}\": matrix `{name}` is {rows} × {cols}, expected N × N·{} with N ≥ {highest} (the OP4 output's N modes, as structure.modal.op4_modes keeps mode {highest}; N columns for each of the {} (Mach, k) pairs of aerodynamics.q_mach_k)",
+                    k("q_op4"),
+                    pairs.len(),
+                    pairs.len()
+                ),
+            },
         };
         // The shape first (no allocation), so a header declaring a huge matrix is refused here.
         let listed =
             crate::nastran::op4::list(&path).map_err(|e| self.op4_error(&k("q_op4"), file, e))?;
         if let Some(l) = listed.iter().find(|l| l.name == name)
-            && (l.nrows, l.ncols) != (n, n * pairs.len())
+            && !shape_ok(l.nrows, l.ncols)
         {
             return Err(shape_error(l.nrows, l.ncols));
         }
@@ -1162,9 +1236,11 @@ impl Checker {
                 e => self.op4_error(&k("q_op4"), file, e),
             })?
             .remove(0);
-        if (q.nrows, q.ncols) != (n, n * pairs.len()) {
+        if !shape_ok(q.nrows, q.ncols) {
             return Err(shape_error(q.nrows, q.ncols));
         }
+        let total = q.nrows;
+        let mode = |i: usize| kept.map_or(i, |k| k[i]);
         let source = format!("{} matrix {name}", path.display());
         let table_error = |e| ModelError::QTable {
             file: self.file.clone(),
@@ -1203,8 +1279,8 @@ impl Checker {
             let mats: Vec<Mat<faer::c64>> = blocks
                 .iter()
                 .map(|&(_, p)| {
-                    let m = q.complex_columns(p * n, n);
-                    Mat::from_fn(n, n, |i, j| m[(i, j)] * f)
+                    let m = q.complex_columns(p * total, total);
+                    Mat::from_fn(n, n, |i, j| m[(mode(i), mode(j))] * f)
                 })
                 .collect();
             tables.push(TabulatedQ::build(&source, mach, b, ks, &mats).map_err(table_error)?);
@@ -1326,11 +1402,13 @@ impl Checker {
             }
         }
         let units = self.units(Some(&m))?;
-        let from_op4 = self.modal_op4(&m)?;
-        let mass = self.modal_matrix("mass", &m.mass, &from_op4, units, n)?;
-        let stiffness = self.modal_matrix("stiffness", &m.stiffness, &from_op4, units, n)?;
+        let kept = self.op4_modes(&m)?;
+        let from_op4 = self.modal_op4(&m, kept.as_deref())?;
+        let sel = kept.as_deref();
+        let mass = self.modal_matrix("mass", &m.mass, &from_op4, units, n, sel)?;
+        let stiffness = self.modal_matrix("stiffness", &m.stiffness, &from_op4, units, n, sel)?;
         let damping = match &m.damping {
-            Some(d) => self.modal_matrix("damping", d, &from_op4, units, n)?,
+            Some(d) => self.modal_matrix("damping", d, &from_op4, units, n, sel)?,
             None => Mat::zeros(n, n),
         };
         for (name, mat) in [
@@ -1406,6 +1484,7 @@ impl Checker {
         };
         Ok(ModalStructureSpec {
             hinge_pitch,
+            op4_modes: kept,
             mode_names: m.mode_names,
             mass,
             damping,

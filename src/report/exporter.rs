@@ -169,6 +169,7 @@ fn theodorsen_section_as_modal(model: &Model) -> Result<Option<Model>, ExportErr
         stiffness: m.stiffness.clone(),
         structural_damping_g: section.structural_damping_g,
         hinge_pitch: None,
+        op4_modes: None,
     });
     out.aero.theory = AeroTheory::Tabulated;
     out.aero.reference_semichord_m = b;
