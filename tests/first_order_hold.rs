@@ -2,35 +2,25 @@
 //! error against a fine-Δt reference for 5 and 40 modes, its measured order, and the step
 //! limit it allows.
 
-use std::path::Path;
-
-use pneuflutter::model::load;
-use pneuflutter::model::spec::StructureSpec;
+use pneuflutter::simulate::coupled::TangentKernel;
 use pneuflutter::simulate::{
     CoupledSimulation, DutyCommand, MomentHold, SimulationError, SimulationOptions,
     SimulationResult, actuator_for, actuator_frequency_hz, first_order_time_step_s,
     max_time_step_s, options_for_model, setup,
 };
-use pneuflutter::stability::floquet::{floquet_report, monodromy};
+use pneuflutter::stability::floquet::floquet_report;
 use pneuflutter::system::AeroelasticSystem;
+
+#[path = "common/monodromy.rs"]
+mod monodromy;
+use monodromy::{
+    block_scales, central_differences, clamped_fin, multiplier_difference, scaled_difference,
+    start_and_scales,
+};
 
 /// The clamped fin with `modes` modes (beyond 20 on the 24 × 16 mesh, as in benches/common).
 fn fin(modes: usize) -> AeroelasticSystem {
-    let mut model = load(Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/examples/clamped_fin.toml"
-    )))
-    .expect("the shipped example is valid");
-    match &mut model.structure {
-        StructureSpec::Fin(f) => {
-            f.modes = modes;
-            if modes > 20 {
-                (f.mesh_span, f.mesh_chord) = (24, 16);
-            }
-        }
-        _ => unreachable!("the clamped fin is a fin"),
-    }
-    AeroelasticSystem::build(&model, Some(0.0)).expect("modes")
+    clamped_fin(modes).0
 }
 
 fn run(sys: &AeroelasticSystem, dt: f64, hold: MomentHold, duration: f64) -> SimulationResult {
@@ -127,13 +117,22 @@ fn restarted_one_cycle(
 #[test]
 fn with_the_first_order_hold_the_tangent_run_is_the_run_and_its_monodromy_the_differences() {
     // Reference: central differences of the one-cycle map `run` (today's monodromy,
-    // `stability::floquet::monodromy`, relative steps 1e-5 and 1e-6 of the state magnitudes),
-    // from a state 0.3 s into the run at 540 m/s, DC 40 %, with the first-order hold: the
-    // 5-mode fin at Δt = 1e-4 s (dense tangent) and the 40-mode fin at Δt = 1e-4 s, twelve times
-    // its highest mode's step limit (the modal-basis tangent). The tangent pass must carry
-    // `run`'s state bit for bit, and its Jacobian must be the limit the differences approach:
-    // the multipliers to the differences' own accuracy (tests/monodromy.rs: 6e-8 - 1.4e-7 of
-    // max|μ| with the zero-order hold).
+    // `stability::floquet::monodromy`), from a state 0.3 s into the run at 540 m/s, DC 40 %,
+    // with the first-order hold: the 5-mode fin at Δt = 1e-4 s (dense tangent) and the 40-mode
+    // fin at Δt = 1e-4 s, twelve times its highest mode's step limit (the modal-basis tangent,
+    // checked against the dense one too). The tangent pass must carry `run`'s state bit for bit,
+    // and its Jacobian must be the limit the differences approach.
+    //
+    // The differences' steps are `h` times the block scales (every displacement the largest
+    // displacement's magnitude, every rate the largest rate's): with each component's own
+    // magnitude, as `FloquetOptions` does, a coordinate near zero gets a tiny step and its
+    // column the map's round-off over it (the multipliers then agreed to 1.9e-7 at best).
+    // Measured, 5 modes: the multipliers within 1.0e-9, 4.2e-9, 2.8e-9 of max|μ| at h = 5e-5,
+    // 2e-5, 1e-5 (the scaled entries 1.7e-9, 4.9e-10, 4.6e-10); at 1e-4 5.3e-6 (the stencil
+    // crosses the map's kinks: the gas sub-step count and the orifice law's branches change with
+    // the pitch), at 1e-6 6.1e-8 (round-off over h). So 1e-8 on the plateau. 40 modes: 6.6e-9,
+    // 1.8e-8, 1.8e-8 (the 82-state matrix, more round-off in each column): 5e-8. Richardson's
+    // extrapolation was tried and does not help: above 5e-5 the error is the kinks', not h².
     for modes in [5, 40] {
         let sys = fin(modes);
         let mut sim = restarted_one_cycle(&sys, 1e-4, MomentHold::FirstOrder, 0.3);
@@ -143,9 +142,33 @@ fn with_the_first_order_hold_the_tangent_run_is_the_run_and_its_monodromy_the_di
             .run_with_tangent()
             .expect("runs")
             .expect("inside the guards");
-        // At 40 modes and Δt = 1e-4 s the modal basis is refused (the off-block round-off of
-        // `T⁻¹ Φ T` exceeds its tolerance at this ‖A Δt‖): the tangent runs dense.
-        println!("{modes} modes: modal basis {}", tan.modal_basis);
+        // The default kernel: dense at 10 states, the modal basis at 80 (accepted since the
+        // first-order hold's exponential is balanced: `T⁻¹ Φ T` off its blocks 8e-15 of its
+        // largest, where the unbalanced exponential gave 1.4e-8 and the basis was refused).
+        assert_eq!(tan.modal_basis, modes == 40, "{modes} modes");
+        if modes == 40 {
+            // Reference: the dense tangent `[Φ; c Φ] δx` of the same pass, the same variational
+            // equations in the state basis.
+            let dense = sim
+                .run_with_tangent_using(TangentKernel::Dense)
+                .expect("runs")
+                .expect("inside the guards");
+            assert!(!dense.modal_basis);
+            let (a, b) = (&tan.jacobian, &dense.jacobian);
+            let (ra, rb) = (
+                floquet_report(a.as_ref(), 0.04).expect("eigen"),
+                floquet_report(b.as_ref(), 0.04).expect("eigen"),
+            );
+            let (entries, mu) = (
+                scaled_difference(a, b, &start_and_scales(&sim).1),
+                multiplier_difference(&ra, &rb),
+            );
+            println!(
+                "40 modes: modal vs dense tangent, scaled entries {entries:.1e} of the largest, \
+                 multipliers {mu:.1e} of max|μ|"
+            );
+            assert!(entries < 1e-9 && mu < 1e-9, "{entries:e} {mu:e}");
+        }
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(
             bits(&tan.final_state),
@@ -154,58 +177,35 @@ fn with_the_first_order_hold_the_tangent_run_is_the_run_and_its_monodromy_the_di
         );
         assert_eq!(tan.final_gas, r.final_gas, "{modes} modes");
 
-        let start = sim.options().initial_state.clone().expect("restarted");
-        let gas0 = sim.options().initial_gas.expect("restarted");
-        let n2 = start.len();
-        let m = n2 + 2;
-        let period = sim.options().duration_s;
-        let mut z = start.clone();
-        z.extend_from_slice(&gas0.gas_mass_kg);
-        let scales: Vec<f64> = z.iter().map(|v| v.abs().max(1e-12)).collect();
-        let mut map_sim = sim.clone();
-        let mut map = |x: &[f64], out: &mut [f64]| -> Result<(), String> {
-            let mut g = gas0;
-            g.gas_mass_kg = [x[n2], x[n2 + 1]];
-            map_sim
-                .restart_from(x[..n2].to_vec(), g, period)
-                .map_err(|e| e.to_string())?;
-            let r = map_sim.run().map_err(|e| e.to_string())?;
-            out[..n2].copy_from_slice(&r.final_state);
-            out[n2..].copy_from_slice(&r.final_gas.gas_mass_kg);
-            Ok(())
-        };
-        let exact = &tan.jacobian;
-        let re = floquet_report(exact.as_ref(), period).expect("eigen");
-        let mut best = (f64::INFINITY, f64::INFINITY);
-        for rel in [1e-5, 1e-6] {
-            let fd = monodromy(&mut map, &z, &scales, rel).expect("monodromy");
-            let rf = floquet_report(fd.as_ref(), period).expect("eigen");
-            let top = rf.largest_modulus;
-            let mu = re
-                .multipliers
-                .iter()
-                .zip(&rf.multipliers)
-                .take(6)
-                .map(|(a, b)| (a.re - b.re).hypot(a.im - b.im) / top)
-                .fold(0.0, f64::max);
-            let (mut entry, mut norm) = (0.0f64, 0.0f64);
-            for i in 0..m {
-                for j in 0..m {
-                    let s = scales[j] / scales[i];
-                    entry = entry.max(((exact[(i, j)] - fd[(i, j)]) * s).abs());
-                    norm = norm.max((fd[(i, j)] * s).abs());
-                }
-            }
-            println!(
-                "{modes} modes, h = {rel:e}: max|μ| exact {:.12}, differences {top:.12}; \
-                 multipliers differ by {mu:.1e} of max|μ|, scaled entries by {:.1e}",
-                re.largest_modulus,
-                entry / norm
+        // The step study of the differences (steps `h` times the block scales): truncation
+        // and the map's kinks above 5e-5 (the gas sub-step count and the orifice law's branches
+        // change inside the stencil), its round-off over `h` below 1e-5.
+        let re = floquet_report(tan.jacobian.as_ref(), 0.04).expect("eigen");
+        let scales = block_scales(&sim);
+        let study: Vec<(f64, f64, f64)> = [1e-4, 5e-5, 2e-5, 1e-5, 1e-6]
+            .into_iter()
+            .map(|rel| {
+                let fd = central_differences(&sim, &scales, rel);
+                let rf = floquet_report(fd.as_ref(), 0.04).expect("eigen");
+                let (mu, entries) = (
+                    multiplier_difference(&re, &rf),
+                    scaled_difference(&tan.jacobian, &fd, &scales),
+                );
+                println!(
+                    "{modes} modes, h = {rel:e}: max|μ| exact {:.12}, differences {:.12}; \
+                     multipliers differ by {mu:.1e} of max|μ|, scaled entries by {entries:.1e}",
+                    re.largest_modulus, rf.largest_modulus
+                );
+                (rel, mu, entries)
+            })
+            .collect();
+        let bound = if modes == 5 { 1e-8 } else { 5e-8 };
+        for &(rel, mu, entries) in &study[1..4] {
+            assert!(
+                mu < bound && entries < 5e-9,
+                "{modes} modes, h = {rel:e}: {mu:e} {entries:e}"
             );
-            best = (best.0.min(mu), best.1.min(entry / norm));
         }
-        assert!(best.0 < 3e-7, "{modes} modes: multipliers {best:?}");
-        assert!(best.1 < 5e-8, "{modes} modes: entries {best:?}");
     }
 }
 

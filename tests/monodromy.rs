@@ -2,26 +2,21 @@
 //! state over one PWM cycle, checked against independent references — the finite differences
 //! of the gas step and of the whole one-cycle map, and the primal runs themselves.
 
-use std::path::Path;
-
 use pneuflutter::boundary::floquet::{FloquetOptions, MonodromyMethod, floquet_at};
-use pneuflutter::model::load;
 use pneuflutter::pneumatic::Motion;
-use pneuflutter::simulate::{
-    DutyCommand, SimulationOptions, actuator_for, options_for_model, setup,
-};
-use pneuflutter::stability::floquet::{floquet_report, monodromy};
+use pneuflutter::simulate::{DutyCommand, SimulationOptions, actuator_for, setup};
+use pneuflutter::stability::floquet::floquet_report;
 use pneuflutter::system::AeroelasticSystem;
 
+#[path = "common/monodromy.rs"]
+mod monodromy;
+use monodromy::{
+    block_scales, central_differences, multiplier_difference, scaled_difference, start_and_scales,
+};
+
+/// The shipped clamped fin (5 modes) and its options.
 fn clamped_fin() -> (AeroelasticSystem, SimulationOptions) {
-    let model = load(Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/examples/clamped_fin.toml"
-    )))
-    .expect("the shipped example is valid");
-    let sys = AeroelasticSystem::build(&model, Some(0.0)).expect("modes");
-    let options = options_for_model(&model);
-    (sys, options)
+    monodromy::clamped_fin(5)
 }
 
 #[test]
@@ -150,19 +145,23 @@ fn the_tangent_run_reproduces_the_run_bit_for_bit() {
 
 #[test]
 fn exact_monodromy_multipliers_equal_the_finite_difference_ones_near_the_boundary() {
-    // Reference: today's monodromy, central differences of the one-cycle map
-    // (`stability::floquet::monodromy`, relative step 1e-6 as in `FloquetOptions`), at the
-    // periodic orbit of the clamped fin at DC 40 %, 540 m/s (max|μ| ≈ 0.97, 0.9 m/s below its
-    // Floquet boundary), the orbit found by Newton with the difference Jacobian.
+    // Reference: central differences of the one-cycle map (`stability::floquet::monodromy`,
+    // today's monodromy), at the periodic orbit of the clamped fin at DC 40 %, 540 m/s
+    // (max|μ| ≈ 0.97, 0.9 m/s below its Floquet boundary), the orbit found by Newton with the
+    // difference Jacobian (steps 1e-6 of each component, `FloquetOptions`' default).
     //
-    // The achievable agreement is the differences' own accuracy, not 1e-8: their error is
-    // truncation (∝ h², and larger where a step straddles a branch end of the orifice law) plus
-    // the map's round-off over h (∝ 1/h; the laminar segment amplifies the gas's round-off).
-    // Measured at this point: the scaled entries differ by 7e-10, 9e-9 and 1e-7 of the largest
-    // at h = 1e-5, 1e-6 and 1e-7 (growing as 1/h: the differences' noise; at 1e-4 truncation
-    // takes over), the multipliers by 6e-8, 1.4e-7 and 1.7e-6 of max|μ| (the eigenvalues of
-    // this non-normal M amplify the entries' error some hundredfold). The tangent is the limit
-    // both sides approach.
+    // The step study (steps `h` times the block scales, tests/common/monodromy.rs: every
+    // displacement the largest displacement's magnitude, every rate the largest rate's; each
+    // component's own magnitude gives a coordinate near zero a tiny step, and the multipliers
+    // agreed to 6e-8 at best). Measured: the multipliers within 7.3e-5 and 7.8e-5 of max|μ| at
+    // h = 1e-4 and 5e-5 (the stencil crosses the map's kinks: the gas sub-step count and the
+    // orifice law's branches change with the pitch), 1.0e-8, 6.6e-9, 1.8e-8 at 3e-5, 2e-5,
+    // 1.5e-5 (scaled entries 4.5e-10, 2.5e-10, 2.5e-10), then growing with the round-off over
+    // h (4.7e-8 at 1e-5, 7.9e-8 at 1e-6). This orbit 0.9 m/s below the boundary is the
+    // sensitive case (its multipliers amplify the entries' error ≈ 30-70 ×): the plateau's
+    // best step reaches 1e-8 (issue 18), its neighbours 2e-8; averaging the plateau's matrices
+    // (7e-9 to 1.7e-8) or Richardson's extrapolation (the error above 5e-5 is the kinks', not
+    // h²) do not do better. The tangent is the limit both sides of the plateau approach.
     let (sys, options) = clamped_fin();
     let fd_opts = FloquetOptions {
         monodromy: MonodromyMethod::FiniteDifference,
@@ -185,68 +184,39 @@ fn exact_monodromy_multipliers_equal_the_finite_difference_ones_near_the_boundar
         .expect("runs")
         .expect("inside")
         .jacobian;
-    let n2 = point.orbit_state.len();
-    let m = n2 + 2;
-    let mut z = point.orbit_state.clone();
-    z.extend_from_slice(&point.orbit_gas.gas_mass_kg);
-    let scales: Vec<f64> = z.iter().map(|v| v.abs().max(1e-12)).collect();
-    let template = point.orbit_gas;
-    let mut map_sim = sim.clone();
-    let mut map = |x: &[f64], out: &mut [f64]| -> Result<(), String> {
-        let mut g = template;
-        g.gas_mass_kg = [x[n2], x[n2 + 1]];
-        map_sim
-            .restart_from(x[..n2].to_vec(), g, period)
-            .map_err(|e| e.to_string())?;
-        let r = map_sim.run().map_err(|e| e.to_string())?;
-        out[..n2].copy_from_slice(&r.final_state);
-        out[n2..].copy_from_slice(&r.final_gas.gas_mass_kg);
-        Ok(())
-    };
     let re = floquet_report(exact.as_ref(), period).expect("eigen");
-    let mut diffs = Vec::new();
-    for rel in [1e-5, 1e-6, 1e-7] {
-        let fd = monodromy(&mut map, &z, &scales, rel).expect("monodromy");
-        let rf = floquet_report(fd.as_ref(), period).expect("eigen");
-        let top = rf.largest_modulus;
-        assert!(top > 0.9 && top < 1.0, "{top}");
-        assert_eq!(re.departure, rf.departure);
-        let mu = re
-            .multipliers
-            .iter()
-            .zip(&rf.multipliers)
-            .take(6)
-            .map(|(a, b)| (a.re - b.re).hypot(a.im - b.im) / top)
-            .fold(0.0, f64::max);
-        // Entries scaled by the state components' magnitudes (M_ij s_j / s_i).
-        let (mut entry, mut norm) = (0.0f64, 0.0f64);
-        for i in 0..m {
-            for j in 0..m {
-                let s = scales[j] / scales[i];
-                entry = entry.max(((exact[(i, j)] - fd[(i, j)]) * s).abs());
-                norm = norm.max((fd[(i, j)] * s).abs());
-            }
-        }
-        println!(
-            "h = {rel:e}: max|μ| exact {:.12}, differences {:.12}; multipliers differ by \
-             {mu:.1e} of max|μ|, scaled entries by {:.1e} of the largest",
-            re.largest_modulus,
-            top,
-            entry / norm
+    let scales = block_scales(&sim);
+    let study: Vec<(f64, f64, f64)> = [1e-4, 5e-5, 3e-5, 2e-5, 1.5e-5, 1e-5, 1e-6]
+        .into_iter()
+        .map(|rel| {
+            let fd = central_differences(&sim, &scales, rel);
+            let rf = floquet_report(fd.as_ref(), period).expect("eigen");
+            let top = rf.largest_modulus;
+            assert!(top > 0.9 && top < 1.0, "{top}");
+            assert_eq!(re.departure, rf.departure);
+            let (mu, entries) = (
+                multiplier_difference(&re, &rf),
+                scaled_difference(&exact, &fd, &scales),
+            );
+            println!(
+                "h = {rel:e}: max|μ| exact {:.12}, differences {top:.12}; multipliers differ by \
+                 {mu:.1e} of max|μ|, scaled entries by {entries:.1e} of the largest",
+                re.largest_modulus
+            );
+            (rel, mu, entries)
+        })
+        .collect();
+    // The plateau: 3e-5, 2e-5, 1.5e-5; its best step 2e-5.
+    for &(rel, mu, entries) in &study[2..5] {
+        assert!(
+            mu < 2e-8 && entries < 1e-9,
+            "h = {rel:e}: {mu:e} {entries:e}"
         );
-        diffs.push((mu, entry / norm));
     }
-    // At the differences' best step and at today's, the multipliers agree to their accuracy.
-    assert!(diffs[0].0 < 1.5e-7, "{diffs:?}");
-    assert!(diffs[1].0 < 5e-7, "{diffs:?}");
-    assert!(diffs[0].1 < 1e-8 && diffs[1].1 < 5e-8, "{diffs:?}");
-    // Below the best step the differences drift away as their noise grows (∝ 1/h): what is
-    // left is theirs.
-    assert!(
-        diffs[2].1 > diffs[1].1 && diffs[1].1 > diffs[0].1,
-        "{diffs:?}"
-    );
-    // The orbit's own analysis (differences at 1e-6) is what was reproduced.
+    assert!(study[3].1 < 1e-8, "{study:?}");
+    // Off the plateau the differences move away, above by the kinks, below by their noise.
+    assert!(study[1].1 > 1e-6 && study[6].1 > study[3].1, "{study:?}");
+    // The orbit's own analysis (differences at 1e-6 of each component) is what was reproduced.
     assert!((point.largest_modulus - re.largest_modulus).abs() < 5e-7);
 }
 
@@ -276,58 +246,19 @@ fn the_tangent_follows_two_corrector_passes_and_delayed_valves() {
         .expect("set-up");
         assert!(sim.has_tangent(), "{label}");
         let warm = sim.run().expect("runs");
-        let n2 = warm.final_state.len();
-        let period = 0.04;
-        let mut z = warm.final_state.clone();
-        z.extend_from_slice(&warm.final_gas.gas_mass_kg);
-        let block = |r: std::ops::Range<usize>| z[r].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let (d, v) = (block(0..n2 / 2), block(n2 / 2..n2));
-        let scales: Vec<f64> = (0..n2 + 2)
-            .map(|i| {
-                if i < n2 / 2 {
-                    d
-                } else if i < n2 {
-                    v
-                } else {
-                    z[i]
-                }
-            })
-            .collect();
-        let template = warm.final_gas;
-        let mut map_sim = sim.clone();
-        let map = |x: &[f64], out: &mut [f64]| -> Result<(), String> {
-            let mut g = template;
-            g.gas_mass_kg = [x[n2], x[n2 + 1]];
-            map_sim
-                .restart_from(x[..n2].to_vec(), g, period)
-                .map_err(|e| e.to_string())?;
-            let r = map_sim.run().map_err(|e| e.to_string())?;
-            out[..n2].copy_from_slice(&r.final_state);
-            out[n2..].copy_from_slice(&r.final_gas.gas_mass_kg);
-            Ok(())
-        };
-        let fd = monodromy(map, &z, &scales, 1e-5).expect("monodromy");
         let mut t = sim.clone();
-        t.restart_from(warm.final_state.clone(), warm.final_gas, period)
+        t.restart_from(warm.final_state.clone(), warm.final_gas, 0.04)
             .expect("ok");
+        let scales = block_scales(&t);
+        let fd = central_differences(&t, &scales, 1e-5);
         let exact = t
             .run_with_tangent()
             .expect("runs")
             .expect("inside")
             .jacobian;
-        let (mut worst, mut norm) = (0.0f64, 0.0f64);
-        for i in 0..n2 + 2 {
-            for j in 0..n2 + 2 {
-                let s = scales[j] / scales[i];
-                worst = worst.max(((exact[(i, j)] - fd[(i, j)]) * s).abs());
-                norm = norm.max((fd[(i, j)] * s).abs());
-            }
-        }
-        println!(
-            "{label}: scaled entries differ by {:.1e} of the largest",
-            worst / norm
-        );
-        assert!(worst < 2e-8 * norm, "{label}: {:e}", worst / norm);
+        let worst = scaled_difference(&exact, &fd, &scales);
+        println!("{label}: scaled entries differ by {worst:.1e} of the largest");
+        assert!(worst < 2e-8, "{label}: {worst:e}");
     }
 }
 
@@ -373,47 +304,21 @@ fn with_friction_the_tangent_run_is_the_run_and_its_jacobian_the_central_differe
         "stick and slip in the cycle: {} of {steps}",
         t.slipping_pieces
     );
-    let n2 = warm.final_state.len();
-    let m = n2 + 2;
-    let mut z = warm.final_state.clone();
-    z.extend_from_slice(&warm.final_gas.gas_mass_kg);
-    let scales: Vec<f64> = z.iter().map(|v| v.abs().max(1e-12)).collect();
-    let template = warm.final_gas;
-    let mut map_sim = sim.clone();
-    let mut map = |x: &[f64], out: &mut [f64]| -> Result<(), String> {
-        let mut g = template;
-        g.gas_mass_kg = [x[n2], x[n2 + 1]];
-        map_sim
-            .restart_from(x[..n2].to_vec(), g, period)
-            .map_err(|e| e.to_string())?;
-        let r = map_sim.run().map_err(|e| e.to_string())?;
-        out[..n2].copy_from_slice(&r.final_state);
-        out[n2..].copy_from_slice(&r.final_gas.gas_mass_kg);
-        Ok(())
-    };
+    let (_, scales) = start_and_scales(&sim);
     let exact = &t.jacobian;
     let re = floquet_report(exact.as_ref(), period).expect("eigen");
     let mut worst = vec![];
     for rel in [1e-6, 1e-7] {
-        let fd = monodromy(&mut map, &z, &scales, rel).expect("monodromy");
-        let (mut entry, mut norm) = (0.0f64, 0.0f64);
-        for i in 0..m {
-            for j in 0..m {
-                let s = scales[j] / scales[i];
-                entry = entry.max(((exact[(i, j)] - fd[(i, j)]) * s).abs());
-                norm = norm.max((fd[(i, j)] * s).abs());
-            }
-        }
+        let fd = central_differences(&sim, &scales, rel);
+        let entry = scaled_difference(exact, &fd, &scales);
         let rf = floquet_report(fd.as_ref(), period).expect("eigen");
         let mu = (re.largest_modulus - rf.largest_modulus).abs();
         println!(
-            "friction, h = {rel:e}: scaled entries differ by {:.1e} of the largest; max|μ| \
+            "friction, h = {rel:e}: scaled entries differ by {entry:.1e} of the largest; max|μ| \
              {:.9} exact, {:.9} differences",
-            entry / norm,
-            re.largest_modulus,
-            rf.largest_modulus
+            re.largest_modulus, rf.largest_modulus
         );
-        worst.push((entry / norm, mu));
+        worst.push((entry, mu));
     }
     // Measured (O-ring 7 bar): 9.7e-9 (h = 1e-6) and 1.7e-7 (1e-7, the differences' noise) of
     // the largest entry; max|μ| 0.399276380 exact and 0.3992751 by the differences. The
@@ -435,23 +340,14 @@ fn the_modal_tangent_equals_the_dense_one() {
     // diagonal) must be found for the clamped fin with 5 and 20 modes, and give the same
     // Jacobian (scaled entries) and multipliers to round-off, over a cycle and a half
     // (both valve switches, cut pieces) from a mid-cycle state of a 0.3 s run at 540 m/s.
-    use pneuflutter::model::spec::StructureSpec;
     use pneuflutter::simulate::coupled::TangentKernel;
     for modes in [5, 20] {
-        let mut model = load(Path::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/examples/clamped_fin.toml"
-        )))
-        .expect("the shipped example is valid");
-        if let StructureSpec::Fin(f) = &mut model.structure {
-            f.modes = modes;
-        }
-        let sys = AeroelasticSystem::build(&model, Some(0.0)).expect("modes");
+        let (sys, options) = monodromy::clamped_fin(modes);
         let options = SimulationOptions {
             duration_s: 0.3,
             // Within the step limit of the highest mode (0.2 of its period) at 20 modes.
             time_step_s: if modes > 5 { 0.04 / 2400.0 } else { 1e-4 },
-            ..options_for_model(&model)
+            ..options
         };
         let mut sim = setup(
             &sys,
@@ -476,28 +372,15 @@ fn the_modal_tangent_equals_the_dense_one() {
         assert_eq!(run(TangentKernel::Auto).modal_basis, modes > 10);
         assert_eq!(modal.final_state, dense.final_state);
         let (a, b) = (&modal.jacobian, &dense.jacobian);
-        let m = a.nrows();
-        let mut z = warm.final_state.clone();
-        z.extend_from_slice(&warm.final_gas.gas_mass_kg);
-        let scale: Vec<f64> = z.iter().map(|v| v.abs().max(1e-12)).collect();
-        let (mut diff, mut norm) = (0.0f64, 0.0f64);
-        for i in 0..m {
-            for j in 0..m {
-                let s = scale[j] / scale[i];
-                diff = diff.max(((a[(i, j)] - b[(i, j)]) * s).abs());
-                norm = norm.max((b[(i, j)] * s).abs());
-            }
-        }
+        let diff = scaled_difference(a, b, &start_and_scales(&sim).1);
         let (ra, rb) = (
             floquet_report(a.as_ref(), 0.06).expect("eigen"),
             floquet_report(b.as_ref(), 0.06).expect("eigen"),
         );
         println!(
-            "{modes} modes: modal vs dense tangent, scaled entries {:.1e} of the largest, \
+            "{modes} modes: modal vs dense tangent, scaled entries {diff:.1e} of the largest, \
              max|μ| {} vs {}",
-            diff / norm,
-            ra.largest_modulus,
-            rb.largest_modulus
+            ra.largest_modulus, rb.largest_modulus
         );
         // Measured 6e-11 and 3e-11 at 5 modes, 1.5e-8 and 7e-9 at 20: the round-off of `Φ` off
         // the modal blocks, dropped (src/simulate/coupled/modal.rs), amplified by `cond(T)`.
@@ -506,7 +389,7 @@ fn the_modal_tangent_equals_the_dense_one() {
         } else {
             (5e-8, 2e-8)
         };
-        assert!(diff <= entries * norm, "{modes} modes: {:e}", diff / norm);
+        assert!(diff <= entries, "{modes} modes: {diff:e}");
         let dmu = (ra.largest_modulus - rb.largest_modulus).abs();
         assert!(dmu <= mu * rb.largest_modulus, "{modes} modes: {dmu:e}");
     }

@@ -130,6 +130,65 @@ pub fn expm(a: MatRef<'_, f64>) -> Result<Mat<f64>, LinalgError> {
     Ok(r)
 }
 
+/// `e^A` computed as `S e^{S⁻¹ A S} S⁻¹` with `S` the balancing diagonal of [`balance`] (powers
+/// of two: the similarity and its undoing are exact). Scaling and squaring bounds the error by
+/// `ε ‖A‖₁` of the matrix it is given; for a badly scaled `A` — a modal state space, whose
+/// rate rows carry `ω²` and its displacement rows 1 — the unbalanced norm is `≈ ω²_max Δt`
+/// where the balanced one is `≈ ω_max Δt` (2.2e6 against 17 for the clamped fin's 40 modes at
+/// Δt = 1e-4 s), and the stiff modes' entries of `e^A` carry that larger error relative to
+/// their own scale (6e-6 of their blocks in the modal basis, against 2e-14 balanced).
+pub fn expm_balanced(a: MatRef<'_, f64>) -> Result<Mat<f64>, LinalgError> {
+    if a.nrows() != a.ncols() {
+        return expm(a);
+    }
+    let s = balance(a);
+    let n = a.nrows();
+    let balanced = Mat::from_fn(n, n, |i, j| a[(i, j)] * s[j] / s[i]);
+    let e = expm(balanced.as_ref())?;
+    Ok(Mat::from_fn(n, n, |i, j| e[(i, j)] * s[i] / s[j]))
+}
+
+/// The diagonal `s` (powers of 2) that balances `S⁻¹ A S`: each state's row and column of
+/// off-diagonal entries of similar size (Parlett and Reinsch's iteration, 1-norms; a row or
+/// column of zeros keeps its 1).
+pub fn balance(a: MatRef<'_, f64>) -> Vec<f64> {
+    let n = a.nrows();
+    let mut s = vec![1.0; n];
+    for _ in 0..64 {
+        let mut converged = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in (0..n).filter(|&j| j != i) {
+                c += (a[(j, i)] * s[i] / s[j]).abs();
+                r += (a[(i, j)] * s[j] / s[i]).abs();
+            }
+            if !(c > 0.0 && r > 0.0 && c.is_finite() && r.is_finite()) {
+                continue;
+            }
+            let mut f = 1.0;
+            let (mut cf, mut rf) = (c, r);
+            while cf < 0.5 * rf {
+                f *= 2.0;
+                cf *= 2.0;
+                rf *= 0.5;
+            }
+            while cf >= 2.0 * rf {
+                f *= 0.5;
+                cf *= 0.5;
+                rf *= 2.0;
+            }
+            if cf + rf < 0.95 * (c + r) {
+                s[i] *= f;
+                converged = false;
+            }
+        }
+        if converged {
+            break;
+        }
+    }
+    s
+}
+
 /// Degree-m Padé approximant for m ≤ 9: `U = A Σ_{odd k} b_k A^{k−1}`, `V = Σ_{even k} b_k A^k`,
 /// `r_m = (V − U)⁻¹ (V + U)`.
 fn pade_low(a: &Mat<f64>, a2: &Mat<f64>, b: &[f64], norm_1: f64) -> Result<Mat<f64>, LinalgError> {

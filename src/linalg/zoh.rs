@@ -13,7 +13,7 @@
 use faer::{Mat, MatRef};
 
 use super::LinalgError;
-use super::expm::expm;
+use super::expm::{expm, expm_balanced};
 
 /// The discrete-time transition of one zero-order-hold step of size `dt_s`.
 #[derive(Debug, Clone)]
@@ -102,7 +102,13 @@ pub struct DiscreteFirstOrder {
 }
 
 /// `Φ`, `Γ` and `Γ₁` of `x' = A x + B u` with `u` linear over `dt_s` seconds (see
-/// [`DiscreteFirstOrder`]), by the augmented exponential.
+/// [`DiscreteFirstOrder`]), by the augmented exponential, balanced
+/// ([`crate::linalg::expm::expm_balanced`]): the first-order hold is what runs at steps many
+/// times the stiffest mode's period, where the unbalanced exponential's error, `ε ‖A Δt‖₁` of a
+/// modal state space (`≈ ε ω²_max Δt`), would reach 6e-6 of the stiff modes' own transitions
+/// (the clamped fin's 40 modes at 1e-4 s) and no longer be the round-off the tangent's modal
+/// basis may drop ([`crate::simulate::coupled`]). (The zero-order hold's [`discretize`] is not
+/// balanced: it runs within the mode limit, and its results stay those of before, bit for bit.)
 pub fn discretize_first_order(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -121,7 +127,7 @@ pub fn discretize_first_order(
             0.0
         }
     });
-    let e = expm(aug.as_ref())?;
+    let e = expm_balanced(aug.as_ref())?;
     Ok(DiscreteFirstOrder {
         phi: e.submatrix(0, 0, n, n).to_owned(),
         gamma: e.submatrix(0, n, n, m).to_owned(),
@@ -321,6 +327,53 @@ mod tests {
             assert!(ex < 1e-12 * lost, "Δt = {dt}: x {ex:e}");
             assert!(ev < 1e-12 * lost, "Δt = {dt}: v {ev:e}");
         }
+    }
+
+    #[test]
+    fn first_order_hold_of_a_stiff_badly_scaled_oscillator_is_exact_to_round_off_of_its_scale() {
+        // Reference: the closed-form transition of the damped oscillator `x'' + 2ζω x' + ω² x =
+        // u` at ω = 1.2e5 rad/s, ζ = 0.03, Δt = 1e-4 s (ω Δt = 12, a stiff mode twelve radians
+        // per step, as the clamped fin's 40th mode at 1e-4 s): `Φ = e^{-ζωt}[[cos + ζω/ω_d sin,
+        // sin/ω_d], [−ω²/ω_d sin, cos − ζω/ω_d sin]]`. In the balanced units (x ω against x')
+        // every entry is O(1); the unbalanced exponential (‖A Δt‖₁ ≈ ω² Δt = 1.4e6) misses them
+        // by ≈ 1e-9 and more, the balanced one must be exact to 1e-13.
+        let (w, z, dt) = (1.2e5f64, 0.03f64, 1e-4f64);
+        let a = mat(&[&[0.0, 1.0], &[-w * w, -2.0 * z * w]]);
+        let b = mat(&[&[0.0], &[1.0]]);
+        let f = discretize_first_order(a.as_ref(), b.as_ref(), dt).unwrap();
+        let wd = w * (1.0 - z * z).sqrt();
+        let (sn, cs) = (wd * dt).sin_cos();
+        let e = (-z * w * dt).exp();
+        let exact = [
+            [e * (cs + z * w / wd * sn), e * sn / wd],
+            [-e * w * w / wd * sn, e * (cs - z * w / wd * sn)],
+        ];
+        // Entry (i, j) in the balanced units (x measured as ω x): times ω^(j − i).
+        let unit = |i: usize, j: usize| w.powi(j as i32 - i as i32);
+        let plain =
+            crate::linalg::expm::expm(Mat::from_fn(2, 2, |i, j| a[(i, j)] * dt).as_ref()).unwrap();
+        let (mut worst, mut worst_plain) = (0.0f64, 0.0f64);
+        for i in 0..2 {
+            for j in 0..2 {
+                let err = (f.phi[(i, j)] - exact[i][j]).abs() * unit(i, j);
+                worst = worst.max(err);
+                worst_plain = worst_plain.max((plain[(i, j)] - exact[i][j]).abs() * unit(i, j));
+            }
+        }
+        println!("balanced: {worst:.1e}, unbalanced: {worst_plain:.1e}");
+        assert!(worst < 1e-13, "{worst:e}");
+        // Γ = A⁻¹ (Φ − I) b (A is nonsingular here): `[(1 − Φ₀₀)/ω², Φ₀₁]`.
+        let g = [(1.0 - exact[0][0]) / (w * w), exact[0][1]];
+        assert!(
+            (f.gamma[(0, 0)] - g[0]).abs() * w * w < 1e-13,
+            "{:e}",
+            f.gamma[(0, 0)]
+        );
+        assert!(
+            (f.gamma[(1, 0)] - g[1]).abs() * w < 1e-13,
+            "{:e}",
+            f.gamma[(1, 0)]
+        );
     }
 
     #[test]

@@ -8,7 +8,10 @@
 //! of the dense product's `(n + 2) n` (16 × fewer at 80 states).
 //!
 //! `D(τ)` is not formed from the eigenvalues but as `T⁻¹ Φ(τ) T` from the very `Φ(τ)` the
-//! trajectory uses; the entries off its blocks must be round-off (≤ [`OFF_BLOCK_TOLERANCE`] of
+//! trajectory uses (its blocks are the trajectory's transition, to the round-off of the
+//! product; `e^{λτ}` from the eigenvalues would differ from the zero-order hold's blocks by the
+//! error of its unbalanced exponential, 1.7e-6 at the clamped fin's 40 modes, and the tangent
+//! would no longer be the trajectory's); the entries off its blocks must be round-off (≤ [`OFF_BLOCK_TOLERANCE`] of
 //! its largest), else the basis is refused and the tangent runs dense. It is refused too where
 //! `A` has no complete real eigenbasis (a defective eigenvalue, such as a free rigid mode's
 //! double zero: the eigenvectors nearly parallel) — detected by the condition of `T`
@@ -19,6 +22,8 @@
 use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
 
+use crate::linalg::expm::balance;
+
 use crate::simulate::stepper::{
     CACHE_CAPACITY, SAME_LENGTH_TOLERANCE, StepLength, StructuralStepper,
 };
@@ -27,12 +32,18 @@ use crate::simulate::stepper::{
 pub const CONDITION_LIMIT: f64 = 1e8;
 
 /// The largest entry of `T⁻¹ Φ T` off its diagonal blocks accepted, relative to its largest.
-/// What is there is the round-off of `Φ` (the augmented exponential's, ≈ `ε ‖Aτ‖` in the state
-/// basis) amplified by `cond(T)`: measured 5e-12 for the clamped fin with 5 modes, 5e-10 with
-/// 20 (the eigenvectors' own error, after balancing, is smaller: a Newton refinement of them
-/// left it unchanged). Dropping it makes the tangent that of `T D T⁻¹`, within that round-off
-/// of `Φ`; over a cycle the Jacobian's scaled entries then differ from the dense tangent's by
-/// 6e-11 (5 modes) and 1.5e-8 (20 modes), the multipliers by 3e-11 and 7e-9 of `max|μ|`.
+/// What is there is the error of `Φ` seen in the modal basis: the exponential's `ε ‖A τ‖₁` of
+/// the matrix it was given, relative to each mode's own scale. The zero-order hold's `Φ` is the
+/// exponential of the unbalanced state space (`‖A τ‖₁ ≈ ω²_max τ`): measured 5e-12 for the
+/// clamped fin with 5 modes, 5e-10 with 20 and 9e-10 with 40 at their mode limits (and the
+/// blocks themselves off `e^{λτ}` by up to 1.7e-6 at 40 modes, the stiff modes'). The
+/// first-order hold's is balanced ([`crate::linalg::zoh::discretize_first_order`]): 8e-15 off
+/// the blocks and 2e-14 in them at 40 modes and τ = 1e-4 s, where the unbalanced one gave 1.4e-8
+/// and 6e-6 (refused here, the tangent dense). Dropping what is off the blocks makes the
+/// tangent that of `T D T⁻¹`, within that error of `Φ`; over a cycle the Jacobian's scaled
+/// entries then differ from the dense tangent's by 6e-11 (5 modes) and 1.5e-8 (20 modes), the
+/// multipliers by 3e-11 and 7e-9 of `max|μ|` (tests/monodromy.rs; 40 modes with the
+/// first-order hold: tests/first_order_hold.rs).
 pub const OFF_BLOCK_TOLERANCE: f64 = 1e-8;
 
 /// The real modal basis of one stepper's `A` and the block-diagonal transitions of the piece
@@ -378,46 +389,6 @@ fn advance_body<const FUSED: bool>(s: &ModalStep, p: usize, y: &mut Mat<f64>, du
             *wk = madd::<FUSED>(e, *wk, g * du);
         }
     }
-}
-
-/// The diagonal `s` (powers of 2) that balances `S⁻¹ A S`: each state's row and column of
-/// off-diagonal entries of similar size (Parlett and Reinsch's iteration, 1-norms).
-fn balance(a: MatRef<'_, f64>) -> Vec<f64> {
-    let n = a.nrows();
-    let mut s = vec![1.0; n];
-    for _ in 0..64 {
-        let mut converged = true;
-        for i in 0..n {
-            let (mut c, mut r) = (0.0, 0.0);
-            for j in (0..n).filter(|&j| j != i) {
-                c += (a[(j, i)] * s[i] / s[j]).abs();
-                r += (a[(i, j)] * s[j] / s[i]).abs();
-            }
-            if !(c > 0.0 && r > 0.0 && c.is_finite() && r.is_finite()) {
-                continue;
-            }
-            let mut f = 1.0;
-            let (mut cf, mut rf) = (c, r);
-            while cf < 0.5 * rf {
-                f *= 2.0;
-                cf *= 2.0;
-                rf *= 0.5;
-            }
-            while cf >= 2.0 * rf {
-                f *= 0.5;
-                cf *= 0.5;
-                rf *= 2.0;
-            }
-            if cf + rf < 0.95 * (c + r) {
-                s[i] *= f;
-                converged = false;
-            }
-        }
-        if converged {
-            break;
-        }
-    }
-    s
 }
 
 /// `(a·x, b·x)` with four partial sums each (vectorizable without reordering a single sum).
