@@ -336,7 +336,7 @@ mod tests {
         // per step, as the clamped fin's 40th mode at 1e-4 s): `Φ = e^{-ζωt}[[cos + ζω/ω_d sin,
         // sin/ω_d], [−ω²/ω_d sin, cos − ζω/ω_d sin]]`. In the balanced units (x ω against x')
         // every entry is O(1); the unbalanced exponential (‖A Δt‖₁ ≈ ω² Δt = 1.4e6) misses them
-        // by ≈ 1e-9 and more, the balanced one must be exact to 1e-13.
+        // by 5.6e-7 (measured), the balanced one by 4.4e-16: it must be exact to 1e-13.
         let (w, z, dt) = (1.2e5f64, 0.03f64, 1e-4f64);
         let a = mat(&[&[0.0, 1.0], &[-w * w, -2.0 * z * w]]);
         let b = mat(&[&[0.0], &[1.0]]);

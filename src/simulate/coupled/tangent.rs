@@ -248,6 +248,83 @@ fn friction_tangent(
     (implicit_coulomb_moment(cap, v, s), r > cap || r < -cap)
 }
 
+/// The value of a gas-model call, or out of the tangent pass: `Ok(None)` where a piston
+/// bottomed out (a guard of `run`: no map to differentiate), the error otherwise.
+macro_rules! gas {
+    ($call:expr) => {
+        match $call {
+            Ok(v) => v,
+            Err(PneumaticError::PistonBottomedOut { .. }) => return Ok(None),
+            Err(e) => return Err(e.into()),
+        }
+    };
+}
+
+/// `out = g₀ a + g₁ b + g₂ c` per column: the tangent of a function of the two gas masses and
+/// the pitch with gradient `g` (the pressure moment, the friction capacity).
+#[inline]
+fn gradient_tangent(g: &[f64; 3], a: &[f64], b: &[f64], c: &[f64], out: &mut [f64]) {
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = g[0] * a[k] + g[1] * b[k] + g[2] * c[k];
+    }
+}
+
+impl Tangent {
+    /// The gas step's chain rule per column: its Jacobian `jac` (rows: the end masses and the
+    /// step-mean moment; columns: the start masses, the start pitch and rate, the end pitch and
+    /// rate) times the inputs' tangents, into `dgas_new` (and `dm_new` with `moment`).
+    #[inline]
+    fn chain_gas_step(&mut self, jac: &[[f64; 6]; 3], moment: bool) {
+        for c in 0..self.du.len() {
+            let din = [
+                self.dgas[0][c],
+                self.dgas[1][c],
+                self.dth[c],
+                self.dom[c],
+                self.dend[0][c],
+                self.dend[1][c],
+            ];
+            let dot = |row: &[f64; 6]| row.iter().zip(&din).map(|(a, b)| a * b).sum::<f64>();
+            self.dgas_new[0][c] = dot(&jac[0]);
+            self.dgas_new[1][c] = dot(&jac[1]);
+            if moment {
+                self.dm_new[c] = dot(&jac[2]);
+            }
+        }
+    }
+
+    /// The friction moment of a pass and its tangent into `dmf` ([`friction_tangent`]): `v` the
+    /// free end rate with the pressure moment and `dv_of` its tangent per column, the capacity
+    /// `cap` with its tangent in `dcap_start` (the predictor) or `dcap` (a corrector).
+    #[inline]
+    fn friction(
+        &mut self,
+        (cap, v, s): (f64, f64, f64),
+        start: bool,
+        dv_of: impl Fn(&Self, usize) -> f64,
+    ) -> (f64, bool) {
+        for c in 0..self.du.len() {
+            let dv = dv_of(self, c);
+            self.dv[c] = dv;
+        }
+        let dcap = if start { &self.dcap_start } else { &self.dcap };
+        friction_tangent(cap, v, s, &self.dv, dcap, &mut self.dmf)
+    }
+
+    /// The corrector's friction capacity `(C_start + C_end)/2`: its tangent into `dcap`, `gce`
+    /// the gradient of the end capacity (at the end masses and pitch).
+    #[inline]
+    fn mean_capacity(&mut self, gce: &[f64; 3]) {
+        for c in 0..self.du.len() {
+            self.dcap[c] = 0.5
+                * (self.dcap_start[c]
+                    + gce[0] * self.dgas_new[0][c]
+                    + gce[1] * self.dgas_new[1][c]
+                    + gce[2] * self.dend[0][c]);
+        }
+    }
+}
+
 impl CoupledSimulation {
     /// Whether [`Self::run_with_tangent`] applies (the paper's set-up, without friction or with
     /// the set-valued stick law).
@@ -371,10 +448,7 @@ impl CoupledSimulation {
         let first_order = self.stepper.first_order();
         let mut slope = 0.0;
         let mut slipping_pieces = 0;
-        for c in 0..m {
-            let dg = [tg.dgas[0][c], tg.dgas[1][c]];
-            tg.dguess[c] = grad[0] * dg[0] + grad[1] * dg[1] + grad[2] * tg.dth[c];
-        }
+        gradient_tangent(&grad, &tg.dgas[0], &tg.dgas[1], &tg.dth, &mut tg.dguess);
         let mut free = vec![0.0; n2];
         let mut next = vec![0.0; n2];
         let mut window = SwitchWindow {
@@ -400,7 +474,7 @@ impl CoupledSimulation {
                 if first_order {
                     let (free_pitch, free_rate) = st.free_with_outputs(l, &x, &mut free);
                     structural.free(st, l, modal, &mut tg.dfp, &mut tg.dfr);
-                    let piece = match self.piece_first_order_tangent(
+                    let piece = gas!(self.piece_first_order_tangent(
                         &mut gas,
                         (t, tau, l),
                         outputs,
@@ -408,11 +482,7 @@ impl CoupledSimulation {
                         (guess, slope),
                         &window,
                         &mut tg,
-                    ) {
-                        Ok(p) => p,
-                        Err(PneumaticError::PistonBottomedOut { .. }) => return Ok(None),
-                        Err(e) => return Err(e.into()),
-                    };
+                    ));
                     let (end_pr, m1, m_f, slipping) = piece;
                     let st = &self.stepper;
                     slipping_pieces += usize::from(slipping);
@@ -426,16 +496,9 @@ impl CoupledSimulation {
                     std::mem::swap(&mut x, &mut next);
                     outputs = end_pr;
                     // The next piece's start moment, as `run` computes it.
-                    let (m0, g0) = match self.actuator.pressure_moment_gradient(&gas, outputs.0) {
-                        Ok(v) => v,
-                        Err(PneumaticError::PistonBottomedOut { .. }) => return Ok(None),
-                        Err(e) => return Err(e.into()),
-                    };
+                    let (m0, g0) = gas!(self.actuator.pressure_moment_gradient(&gas, outputs.0));
                     guess = m0;
-                    for c in 0..m {
-                        tg.dguess[c] =
-                            g0[0] * tg.dgas[0][c] + g0[1] * tg.dgas[1][c] + g0[2] * tg.dth[c];
-                    }
+                    gradient_tangent(&g0, &tg.dgas[0], &tg.dgas[1], &tg.dth, &mut tg.dguess);
                     t = end;
                     continue;
                 }
@@ -444,6 +507,8 @@ impl CoupledSimulation {
                 structural.free(st, l, modal, &mut tg.dfp, &mut tg.dfr);
                 let (sp, s) = (st.pitch_per_moment(l), st.rate_per_moment(l));
                 let end_of = |u: f64| (free_pitch + sp * u, free_rate + s * u);
+                // The free end rate's tangent with the pressure moment, `δθ'_free + s δM_p`.
+                let dv_zero = |tg: &Tangent, c: usize| tg.dfr[c] + s * tg.dm[c];
                 let mut m_p = guess;
                 tg.dm.copy_from_slice(&tg.dguess);
                 let start_gas = gas;
@@ -451,11 +516,7 @@ impl CoupledSimulation {
                 // The friction of `run`'s piece: the capacity at the start for the predictor,
                 // the mean of the start and end capacities for the correctors.
                 let (cap_start, gcs) = if friction {
-                    match self.actuator.friction_capacity_gradient(&gas, th_s) {
-                        Ok(v) => v,
-                        Err(PneumaticError::PistonBottomedOut { .. }) => return Ok(None),
-                        Err(e) => return Err(e.into()),
-                    }
+                    gas!(self.actuator.friction_capacity_gradient(&gas, th_s))
                 } else {
                     (0.0, [0.0; 3])
                 };
@@ -464,19 +525,9 @@ impl CoupledSimulation {
                 let mut slipping = false;
                 tg.dmf.fill(0.0);
                 if frictional {
-                    for c in 0..m {
-                        tg.dcap_start[c] =
-                            gcs[0] * tg.dgas[0][c] + gcs[1] * tg.dgas[1][c] + gcs[2] * tg.dth[c];
-                        tg.dv[c] = tg.dfr[c] + s * tg.dm[c];
-                    }
-                    (m_f, slipping) = friction_tangent(
-                        cap_start,
-                        free_rate + s * m_p,
-                        s,
-                        &tg.dv,
-                        &tg.dcap_start,
-                        &mut tg.dmf,
-                    );
+                    gradient_tangent(&gcs, &tg.dgas[0], &tg.dgas[1], &tg.dth, &mut tg.dcap_start);
+                    (m_f, slipping) =
+                        tg.friction((cap_start, free_rate + s * m_p, s), true, dv_zero);
                 }
                 let mut end_pr = end_of(m_p + m_f);
                 for pass in 0..self.options.corrections {
@@ -500,56 +551,21 @@ impl CoupledSimulation {
                         pitch_end_rad: end_pr.0,
                         rate_end_rad_s: end_pr.1,
                     };
-                    let (rep, jac) = match self
-                        .actuator
-                        .step_in_window_with_tangent(&mut gas, t, tau, &motion, &window)
-                    {
-                        Ok(v) => v,
-                        Err(PneumaticError::PistonBottomedOut { .. }) => return Ok(None),
-                        Err(e) => return Err(e.into()),
-                    };
+                    let (rep, jac) = gas!(
+                        self.actuator
+                            .step_in_window_with_tangent(&mut gas, t, tau, &motion, &window)
+                    );
                     m_p = rep.hinge_moment_mean_nm;
-                    for c in 0..m {
-                        let din = [
-                            tg.dgas[0][c],
-                            tg.dgas[1][c],
-                            tg.dth[c],
-                            tg.dom[c],
-                            tg.dend[0][c],
-                            tg.dend[1][c],
-                        ];
-                        let dot =
-                            |row: &[f64; 6]| row.iter().zip(&din).map(|(a, b)| a * b).sum::<f64>();
-                        tg.dgas_new[0][c] = dot(&jac[0]);
-                        tg.dgas_new[1][c] = dot(&jac[1]);
-                        tg.dm_new[c] = dot(&jac[2]);
-                    }
+                    tg.chain_gas_step(&jac, true);
                     std::mem::swap(&mut tg.dm, &mut tg.dm_new);
                     if friction {
                         let (cap_end, gce) =
-                            match self.actuator.friction_capacity_gradient(&gas, end_pr.0) {
-                                Ok(v) => v,
-                                Err(PneumaticError::PistonBottomedOut { .. }) => return Ok(None),
-                                Err(e) => return Err(e.into()),
-                            };
+                            gas!(self.actuator.friction_capacity_gradient(&gas, end_pr.0));
                         let cap = 0.5 * (cap_start + cap_end);
                         if frictional {
-                            for c in 0..m {
-                                tg.dcap[c] = 0.5
-                                    * (tg.dcap_start[c]
-                                        + gce[0] * tg.dgas_new[0][c]
-                                        + gce[1] * tg.dgas_new[1][c]
-                                        + gce[2] * tg.dend[0][c]);
-                                tg.dv[c] = tg.dfr[c] + s * tg.dm[c];
-                            }
-                            (m_f, slipping) = friction_tangent(
-                                cap,
-                                free_rate + s * m_p,
-                                s,
-                                &tg.dv,
-                                &tg.dcap,
-                                &mut tg.dmf,
-                            );
+                            tg.mean_capacity(&gce);
+                            (m_f, slipping) =
+                                tg.friction((cap, free_rate + s * m_p, s), false, dv_zero);
                         }
                     }
                     end_pr = end_of(m_p + m_f);
@@ -587,11 +603,7 @@ impl CoupledSimulation {
                 return Ok(None);
             }
             // `run` records the step's pressures, which checks the volumes at the end pitch.
-            match self.actuator.pressures_pa(&gas, outputs.0) {
-                Ok(_) => {}
-                Err(PneumaticError::PistonBottomedOut { .. }) => return Ok(None),
-                Err(e) => return Err(e.into()),
-            }
+            gas!(self.actuator.pressures_pa(&gas, outputs.0));
         }
         let modal_basis = matches!(structural, Structural::Modal { .. });
         let dx = structural.states(modal);
@@ -648,6 +660,8 @@ impl CoupledSimulation {
         } else {
             (0.0, [0.0; 3])
         };
+        // The free end rate's tangent with the pressure moment, `δθ'_free + s₀ δM₀ + s₁ δM₁`.
+        let dv_first = |tg: &Tangent, c: usize| tg.dfr[c] + s0 * tg.dguess[c] + s1 * tg.dm[c];
         let mut m1 = m0 + slope * tau;
         for c in 0..m {
             tg.dm[c] = tg.dguess[c] + tg.dslope[c] * tau;
@@ -656,18 +670,11 @@ impl CoupledSimulation {
         let mut slipping = false;
         tg.dmf.fill(0.0);
         if frictional {
-            for c in 0..m {
-                tg.dcap_start[c] =
-                    gcs[0] * tg.dgas[0][c] + gcs[1] * tg.dgas[1][c] + gcs[2] * tg.dth[c];
-                tg.dv[c] = tg.dfr[c] + s0 * tg.dguess[c] + s1 * tg.dm[c];
-            }
-            (m_f, slipping) = friction_tangent(
-                cap_start,
-                free_rate + s0 * m0 + s1 * m1,
-                s,
-                &tg.dv,
-                &tg.dcap_start,
-                &mut tg.dmf,
+            gradient_tangent(&gcs, &tg.dgas[0], &tg.dgas[1], &tg.dth, &mut tg.dcap_start);
+            (m_f, slipping) = tg.friction(
+                (cap_start, free_rate + s0 * m0 + s1 * m1, s),
+                true,
+                dv_first,
             );
         }
         let mut end_pr = end_of(m1, m_f);
@@ -689,45 +696,23 @@ impl CoupledSimulation {
             let (_, jac) = self
                 .actuator
                 .step_in_window_with_tangent(gas, t, tau, &motion, window)?;
-            for c in 0..m {
-                let din = [
-                    tg.dgas[0][c],
-                    tg.dgas[1][c],
-                    tg.dth[c],
-                    tg.dom[c],
-                    tg.dend[0][c],
-                    tg.dend[1][c],
-                ];
-                let dot = |row: &[f64; 6]| row.iter().zip(&din).map(|(a, b)| a * b).sum::<f64>();
-                tg.dgas_new[0][c] = dot(&jac[0]);
-                tg.dgas_new[1][c] = dot(&jac[1]);
-            }
+            tg.chain_gas_step(&jac, false);
             let (m_end, g1) = self.actuator.pressure_moment_gradient(gas, end_pr.0)?;
             m1 = m_end;
-            for c in 0..m {
-                tg.dm[c] =
-                    g1[0] * tg.dgas_new[0][c] + g1[1] * tg.dgas_new[1][c] + g1[2] * tg.dend[0][c];
-            }
+            gradient_tangent(
+                &g1,
+                &tg.dgas_new[0],
+                &tg.dgas_new[1],
+                &tg.dend[0],
+                &mut tg.dm,
+            );
             if friction {
                 let (cap_end, gce) = self.actuator.friction_capacity_gradient(gas, end_pr.0)?;
                 let cap = 0.5 * (cap_start + cap_end);
                 if frictional {
-                    for c in 0..m {
-                        tg.dcap[c] = 0.5
-                            * (tg.dcap_start[c]
-                                + gce[0] * tg.dgas_new[0][c]
-                                + gce[1] * tg.dgas_new[1][c]
-                                + gce[2] * tg.dend[0][c]);
-                        tg.dv[c] = tg.dfr[c] + s0 * tg.dguess[c] + s1 * tg.dm[c];
-                    }
-                    (m_f, slipping) = friction_tangent(
-                        cap,
-                        free_rate + s0 * m0 + s1 * m1,
-                        s,
-                        &tg.dv,
-                        &tg.dcap,
-                        &mut tg.dmf,
-                    );
+                    tg.mean_capacity(&gce);
+                    (m_f, slipping) =
+                        tg.friction((cap, free_rate + s0 * m0 + s1 * m1, s), false, dv_first);
                 }
             }
             end_pr = end_of(m1, m_f);
