@@ -11,6 +11,19 @@
 //! throughput is coupled steps per second, and a timing loop prints ns per step (best of five
 //! batches). Only these: `cargo bench --bench simulation -- "per step"`.
 //!
+//! `actuator step` (issue 18, "the actuator step"): the gas step alone, `step_in_window` over
+//! Δt = 1e-4 s as the coupled loop calls it (its RK4 sub-steps along the Hermite pitch path,
+//! both cylinders), replayed over one PWM cycle (400 steps) of the clamped fin's recorded pitch
+//! and rate at 500 m/s, DC 40 % from the gas state 0.3 s into the run: the share of the gas in
+//! the coupled step (`per step/5`) without the structure, the predictor–corrector and the
+//! recording. Only these: `cargo bench --bench simulation -- "actuator step"`.
+//!
+//! `tangent pass/<kernel>/<modes>` (issue 18): one PWM cycle of `run_with_tangent_using` (the
+//! exact monodromy's pass) with the dense and the modal-basis structural columns, 20 and 40
+//! modes with the first-order hold at Δt = 1e-4 s, from the state after one cycle. (Before the
+//! first-order hold's exponential was balanced the 40-mode modal basis was refused and the pass
+//! ran dense.) Only these: `cargo bench --bench simulation -- "tangent pass"`.
+//!
 //! `mat-vec kernel/<kernel>/<states>`: the product `[Φ; c Φ] x` alone, (n + 2) × n for 10, 20,
 //! 26, 40 and 80 states, random entries: each of `linalg::matvec`'s kernels this CPU runs
 //! (`Avx512`, `Avx2Fma`, `Portable`) and faer's matrix product on one thread (an (n + 2) × n
@@ -31,7 +44,11 @@ use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};
 use pneuflutter::linalg::matvec::{ColumnMajor, Kernel};
 use pneuflutter::model::load;
-use pneuflutter::simulate::{DutyCommand, SimulationOptions, options_for_model, setup, simulate};
+use pneuflutter::pneumatic::{Motion, SwitchWindow};
+use pneuflutter::simulate::coupled::TangentKernel;
+use pneuflutter::simulate::{
+    DutyCommand, SimulationOptions, actuator_for, options_for_model, setup, simulate,
+};
 use pneuflutter::system::AeroelasticSystem;
 
 fn bench(c: &mut Criterion) {
@@ -146,6 +163,114 @@ fn per_step(c: &mut Criterion) {
     }
 }
 
+/// The gas step alone over one recorded PWM cycle (see the module doc).
+fn actuator_step(c: &mut Criterion) {
+    let (sys, options) = fin::fin(5);
+    let cmd = DutyCommand::step(0.4).expect("a duty cycle in -1 to 1");
+    let (warm, period, dt) = (0.3, 0.04, options.time_step_s);
+    let run = |duration_s: f64| {
+        let o = SimulationOptions {
+            duration_s,
+            ..options.clone()
+        };
+        simulate(&sys, 500.0, &cmd, o).expect("runs")
+    };
+    let (start, cycle) = (run(warm), run(warm + period));
+    let spec = sys.model.actuator.expect("actuator");
+    let act = actuator_for(&spec, options.pneumatic, &cmd, false).expect("actuator");
+    let h = &cycle.history;
+    let first = (warm / dt).round() as usize;
+    let steps = (period / dt).round() as usize;
+    let motions: Vec<(f64, Motion)> = (first..first + steps)
+        .map(|k| {
+            (
+                h.time_s[k],
+                Motion::Hermite {
+                    pitch_start_rad: h.fin_pitch_deg[k].to_radians(),
+                    rate_start_rad_s: h.pitch_rate_deg_s[k].to_radians(),
+                    pitch_end_rad: h.fin_pitch_deg[k + 1].to_radians(),
+                    rate_end_rad_s: h.pitch_rate_deg_s[k + 1].to_radians(),
+                },
+            )
+        })
+        .collect();
+    let replay = || {
+        let mut gas = start.final_gas;
+        let mut window = SwitchWindow {
+            next_switch_s: f64::NEG_INFINITY,
+            valves: act.valves(0.0),
+        };
+        let mut moment = 0.0;
+        for (t, motion) in &motions {
+            if window.next_switch_s <= *t {
+                window = act.switch_window(*t);
+            }
+            moment += act
+                .step_in_window(&mut gas, *t, dt, motion, &window)
+                .expect("gas step")
+                .hinge_moment_mean_nm;
+        }
+        (gas, moment)
+    };
+    let mut g = c.benchmark_group("actuator step");
+    g.throughput(Throughput::Elements(steps as u64));
+    g.bench_function("one PWM cycle, 1e-4 s steps, 500 m/s, DC 40 %", |b| {
+        b.iter(|| black_box(replay()))
+    });
+    g.finish();
+    let runs = 50;
+    let best = (0..5)
+        .map(|_| {
+            let t0 = Instant::now();
+            for _ in 0..runs {
+                black_box(replay());
+            }
+            t0.elapsed().as_secs_f64() / runs as f64
+        })
+        .fold(f64::INFINITY, f64::min);
+    println!(
+        "actuator step alone: {:.0} ns per gas step (best of five batches)",
+        best * 1e9 / steps as f64
+    );
+}
+
+/// The tangent pass by structural kernel (see the module doc).
+fn tangent_pass(c: &mut Criterion) {
+    let cmd = DutyCommand::step(0.4).expect("a duty cycle in -1 to 1");
+    let mut g = c.benchmark_group("tangent pass");
+    g.sample_size(10);
+    for modes in [20, 40] {
+        let (sys, options) = fin::fin_first_order(modes);
+        let o = SimulationOptions {
+            duration_s: 0.04,
+            ..options
+        };
+        let mut sim = setup(&sys, 540.0, &cmd, o).expect("set-up");
+        let r = sim.run().expect("runs");
+        sim.restart_from(r.final_state, r.final_gas, 0.04)
+            .expect("restart");
+        for kernel in [TangentKernel::Dense, TangentKernel::Modal] {
+            // On the simulator itself: it keeps the modal basis (one eigen-decomposition of `A`,
+            // milliseconds at 80 states) for its later tangent passes and clones, as the
+            // Floquet analysis's simulator does from one cycle to the next.
+            let t = sim
+                .run_with_tangent_using(kernel)
+                .expect("runs")
+                .expect("inside the guards");
+            assert_eq!(
+                t.modal_basis,
+                kernel == TangentKernel::Modal,
+                "{modes} modes"
+            );
+            let id = BenchmarkId::new(format!("{kernel:?}"), modes);
+            g.bench_with_input(id, &sim, |b, sim| {
+                b.iter(|| black_box(sim.clone().run_with_tangent_using(kernel).expect("runs")))
+            });
+        }
+    }
+    g.finish();
+}
+
 /// The product alone, by kernel and size (see the module doc).
 fn mat_vec(c: &mut Criterion) {
     let mut g = c.benchmark_group("mat-vec kernel");
@@ -199,6 +324,6 @@ fn mat_vec(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).without_plots();
-    targets = bench, per_step, mat_vec
+    targets = bench, per_step, actuator_step, tangent_pass, mat_vec
 }
 criterion_main!(benches);
