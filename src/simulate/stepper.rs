@@ -512,22 +512,41 @@ mod tests {
     fn first_order_hold_steps_a_ramped_moment_exactly_at_any_step() {
         // Reference: an independent classical RK4 (h = Δt/2000) of `x' = A x + b M(t)` under the
         // ramp `M = 0.3 + 40 t` N·m, on a stiff 1-DOF oscillator (1.5 kHz, Δt = 1e-4 s and
-        // 1e-3 s: 0.15 and 1.5 periods per step); and `Γ₀ + Γ₁ = Γ`, the sensitivities the
-        // dot products of the output rows.
-        let ss = one_dof(1e-4, 0.02, 8.9e3, 0.8);
+        // 1e-3 s: 0.15 and 1.5 periods per step); `Γ₀ + Γ₁ = Γ` against the closed form
+        // `Γ = A⁻¹ (Φ − I) b = (r/m) [(1 − Φ₀₀)/ω², Φ₀₁]` of the damped oscillator (each entry in
+        // the balanced units, `x ω` against `x'`: the first-order hold's exponential is balanced,
+        // `linalg::expm::expm_balanced`), and the zero-order hold's `Γ` (the unbalanced
+        // exponential) to its own accuracy; the sensitivities the dot products of the output rows.
+        let (m, c, k, r) = (1e-4, 0.02, 8.9e3, 0.8);
+        let ss = one_dof(m, c, k, r);
+        let w = (k / m).sqrt();
+        let zeta = c / (2.0 * (k * m).sqrt());
+        let wd = w * (1.0 - zeta * zeta).sqrt();
+        let exact_gamma = |tau: f64| {
+            let (sn, cs) = (wd * tau).sin_cos();
+            let e = (-zeta * w * tau).exp();
+            let (p00, p01) = (e * (cs + zeta * w / wd * sn), e * sn / wd);
+            [r / m * (1.0 - p00) / (w * w), r / m * p01]
+        };
         for dt in [1e-4, 1e-3] {
             let zoh = StructuralStepper::new(&ss, dt).expect("discretizes");
             let mut st = StructuralStepper::with_hold(&ss, dt, true).expect("discretizes");
             let l = st.length(0.4 * dt).expect("a sub-step");
             for l in [StepLength::Full, l] {
                 let [g0, g1] = st.input_columns01(l);
-                let gz = if l == StepLength::Full {
-                    zoh.input_column(l).to_vec()
-                } else {
-                    st.input_column(l).to_vec()
-                };
+                let exact = exact_gamma(st.length_s(l));
+                let unit = [w * w * m / r, w * m / r];
                 for i in 0..2 {
-                    assert!((g0[i] + g1[i] - gz[i]).abs() <= 1e-13 * gz[i].abs().max(1e-30));
+                    let err = (g0[i] + g1[i] - exact[i]).abs() * unit[i];
+                    assert!(err <= 1e-13, "dt {dt}, {l:?}, Γ[{i}]: {err:e}");
+                }
+                if l == StepLength::Full {
+                    let gz = zoh.input_column(l);
+                    let errs: Vec<f64> =
+                        (0..2).map(|i| (gz[i] - exact[i]).abs() * unit[i]).collect();
+                    // Measured 5.0e-10, 1.7e-10 (1e-4 s) and 4.1e-11, 2.0e-8 (1e-3 s): the
+                    // unbalanced exponential's `ε ‖A Δt‖₁` (8.9e3 and 8.9e4 here).
+                    assert!(errs.iter().all(|&e| e < 1e-7), "dt {dt}: {errs:?}");
                 }
                 let dot = |r: &[f64], g: &[f64]| r[0] * g[0] + r[1] * g[1];
                 let (pr, rr) = st.output_rows();

@@ -6,34 +6,19 @@
 
 #![allow(dead_code)]
 
-use std::path::Path;
-
 use faer::Mat;
-use pneuflutter::model::load;
-use pneuflutter::model::spec::StructureSpec;
 use pneuflutter::simulate::{CoupledSimulation, SimulationOptions, options_for_model};
 use pneuflutter::stability::floquet::{FloquetReport, monodromy};
 use pneuflutter::system::AeroelasticSystem;
 
-/// `examples/clamped_fin.toml` with `modes` modes (beyond 20 on the 24 × 16 mesh, as in
-/// benches/common/fin.rs) and the model's options.
+#[path = "../../benches/common/fin.rs"]
+mod fin;
+
+/// `examples/clamped_fin.toml` with `modes` modes (beyond 20 on the 24 × 16 mesh: the
+/// benchmarks' [`fin::fin`]) and the model's own options (its Δt = 1e-4 s).
 pub fn clamped_fin(modes: usize) -> (AeroelasticSystem, SimulationOptions) {
-    let mut model = load(Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/examples/clamped_fin.toml"
-    )))
-    .expect("the shipped example is valid");
-    match &mut model.structure {
-        StructureSpec::Fin(f) => {
-            f.modes = modes;
-            if modes > 20 {
-                (f.mesh_span, f.mesh_chord) = (24, 16);
-            }
-        }
-        _ => unreachable!("the clamped fin is a fin"),
-    }
-    let sys = AeroelasticSystem::build(&model, Some(0.0)).expect("modes");
-    let options = options_for_model(&model);
+    let (sys, _) = fin::fin(modes);
+    let options = options_for_model(&sys.model);
     (sys, options)
 }
 
