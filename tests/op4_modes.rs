@@ -52,14 +52,19 @@ fn array<'a>(text: &'a str, key: &str) -> Vec<&'a str> {
 }
 
 /// The exported five-mode model keeping the OP4 modes `kept` (1-based) as `name`, beside its
-/// OP4 file (a mode beyond the five gets the name "extra" and a unit pitch).
+/// OP4 file (a mode beyond the five, or mode 0, gets the name "extra" and a unit pitch).
 fn keeping(five: &Path, kept: &[usize], name: &str) -> PathBuf {
     let text = std::fs::read_to_string(five).unwrap();
     let names = array(&text, "mode_names");
     let pitch = array(&text, "hinge_pitch");
     let pick = |v: &[&str]| {
         kept.iter()
-            .map(|&m| v.get(m - 1).copied().unwrap_or("\"extra\""))
+            .map(|&m| {
+                m.checked_sub(1)
+                    .and_then(|i| v.get(i))
+                    .copied()
+                    .unwrap_or("\"extra\"")
+            })
             .collect::<Vec<_>>()
             .join(", ")
     };
@@ -78,7 +83,12 @@ fn keeping(five: &Path, kept: &[usize], name: &str) -> PathBuf {
             out += &format!(
                 "hinge_pitch = [{}]\n",
                 kept.iter()
-                    .map(|&m| pitch.get(m - 1).copied().unwrap_or("1.0"))
+                    .map(|&m| {
+                        m.checked_sub(1)
+                            .and_then(|i| pitch.get(i))
+                            .copied()
+                            .unwrap_or("1.0")
+                    })
                     .collect::<Vec<_>>()
                     .join(", ")
             );
